@@ -1,0 +1,1 @@
+//! ROS 2 runtime plumbing shared by the nodes.
