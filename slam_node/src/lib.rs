@@ -1,1 +1,17 @@
-//! placeholder
+//! Joint-state EKF-SLAM: the ROS-free core and, with the `ros` feature, its ROS 2 node.
+//!
+//! The filter estimates `[x, y, θ, L1x, L1y, …]` with a joint covariance `P`. See
+//! [`filter::EkfSlam`] for the entry point.
+
+pub mod angle;
+pub mod association;
+pub mod config;
+pub mod covariance;
+pub mod filter;
+pub mod initialization;
+pub mod motion_model;
+pub mod observation_model;
+
+pub use config::FilterConfig;
+pub use filter::{EkfSlam, Observation, ObservationOutcome, ScanReport};
+pub use motion_model::MotionInput;

@@ -1,0 +1,195 @@
+//! Filter configuration: the `filter:` section of a scenario file and the slam_node
+//! parameters share these names.
+
+use serde::{Deserialize, Serialize};
+
+use crate::motion_model::MotionNoise;
+use crate::observation_model::SensorMount;
+
+/// Which parametrisation of the odometry the prediction uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionModelKind {
+    /// `(v, ω)` over `dt`: `x += v dt cosθ, y += v dt sinθ, θ += ω dt` (course model).
+    Velocity,
+    /// `(Δs, Δθ)` along the midpoint heading `θ + Δθ/2` (lab model).
+    #[default]
+    Odometry,
+}
+
+/// How detections are matched to mapped landmarks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum AssociationMode {
+    /// The detection carries the landmark ID.
+    #[default]
+    Known,
+    /// Nearest neighbour on the squared Mahalanobis distance, gated by
+    /// `mahalanobis_threshold`; no match within it creates a landmark.
+    NearestNeighbour,
+}
+
+/// Whether re-observations correct the state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterMode {
+    /// Full EKF-SLAM.
+    #[default]
+    Slam,
+    /// Baseline: first sightings place landmarks, later sightings are ignored.
+    OdometryOnly,
+}
+
+/// σ of the motion noise per second (the handout's `Q`, as standard deviations).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionNoiseStd {
+    /// Forward speed σ (m/s).
+    pub v_mps: f64,
+    /// Turn rate σ (rad/s).
+    pub omega_radps: f64,
+}
+
+/// σ of one range/bearing observation (the handout's `Py`, as standard deviations).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObservationNoiseStd {
+    /// Range σ (m).
+    pub range_m: f64,
+    /// Bearing σ (rad).
+    pub bearing_rad: f64,
+}
+
+/// σ of the initial pose; all zero when the start pose is supplied exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PoseStd {
+    /// σ of x (m).
+    pub x_m: f64,
+    /// σ of y (m).
+    pub y_m: f64,
+    /// σ of θ (rad).
+    pub theta_rad: f64,
+}
+
+/// Sensor pose on the robot, as configured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorMountConfig {
+    /// Forward offset (m).
+    #[serde(default)]
+    pub x_m: f64,
+    /// Leftward offset (m).
+    #[serde(default)]
+    pub y_m: f64,
+    /// Yaw offset (rad).
+    #[serde(default)]
+    pub yaw_rad: f64,
+}
+
+fn default_threshold() -> f64 {
+    9.0
+}
+
+/// Everything the estimator needs besides the initial pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilterConfig {
+    /// Prediction model.
+    pub motion_model: MotionModelKind,
+    /// Filter motion noise.
+    pub motion_noise_std: MotionNoiseStd,
+    /// Filter observation noise.
+    pub observation_noise_std: ObservationNoiseStd,
+    /// Initial pose uncertainty.
+    #[serde(default)]
+    pub initial_pose_std: PoseStd,
+    /// Data association.
+    #[serde(default)]
+    pub association: AssociationMode,
+    /// Squared Mahalanobis distance gate for nearest-neighbour association (M_DIST_TH).
+    #[serde(default = "default_threshold")]
+    pub mahalanobis_threshold: f64,
+    /// Sensor pose on the robot.
+    #[serde(default)]
+    pub sensor_mount: SensorMountConfig,
+    /// SLAM or the odometry-only baseline.
+    #[serde(default)]
+    pub mode: FilterMode,
+}
+
+impl FilterConfig {
+    /// Checks every value, naming the offending key.
+    pub fn validate(&self) -> Result<(), String> {
+        let checks = [
+            ("motion_noise_std.v_mps", self.motion_noise_std.v_mps),
+            (
+                "motion_noise_std.omega_radps",
+                self.motion_noise_std.omega_radps,
+            ),
+            (
+                "observation_noise_std.range_m",
+                self.observation_noise_std.range_m,
+            ),
+            (
+                "observation_noise_std.bearing_rad",
+                self.observation_noise_std.bearing_rad,
+            ),
+            ("initial_pose_std.x_m", self.initial_pose_std.x_m),
+            ("initial_pose_std.y_m", self.initial_pose_std.y_m),
+            (
+                "initial_pose_std.theta_rad",
+                self.initial_pose_std.theta_rad,
+            ),
+        ];
+        for (key, v) in checks {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("filter.{key} must be a finite σ ≥ 0, got {v}"));
+            }
+        }
+        for (key, v) in [
+            (
+                "observation_noise_std.range_m",
+                self.observation_noise_std.range_m,
+            ),
+            (
+                "observation_noise_std.bearing_rad",
+                self.observation_noise_std.bearing_rad,
+            ),
+        ] {
+            if v <= 0.0 {
+                return Err(format!(
+                    "filter.{key} must be > 0: a noiseless sensor makes S singular"
+                ));
+            }
+        }
+        if !(self.mahalanobis_threshold.is_finite() && self.mahalanobis_threshold > 0.0) {
+            return Err(format!(
+                "filter.mahalanobis_threshold must be > 0, got {}",
+                self.mahalanobis_threshold
+            ));
+        }
+        let m = &self.sensor_mount;
+        if !(m.x_m.is_finite() && m.y_m.is_finite() && m.yaw_rad.is_finite()) {
+            return Err("filter.sensor_mount has a non-finite value".into());
+        }
+        Ok(())
+    }
+
+    /// Motion noise as the model module wants it.
+    pub fn motion_noise(&self) -> MotionNoise {
+        MotionNoise {
+            v_mps: self.motion_noise_std.v_mps,
+            omega_radps: self.motion_noise_std.omega_radps,
+        }
+    }
+
+    /// Sensor mount as the model module wants it.
+    pub fn mount(&self) -> SensorMount {
+        SensorMount {
+            x_m: self.sensor_mount.x_m,
+            y_m: self.sensor_mount.y_m,
+            yaw_rad: self.sensor_mount.yaw_rad,
+        }
+    }
+}

@@ -1,0 +1,680 @@
+//! The joint-state EKF: state `[x, y, θ, L1x, L1y, …]` and covariance `P`.
+//!
+//! Cost model (n = state dimension, m = measurement rows in a scan):
+//! - prediction touches only the robot rows/columns of `P`: O(n);
+//! - a scan update is one batched correction with the compact, sparse `H`
+//!   (robot columns plus two per observed landmark): O(n·m) for `P Hᵀ` and the gain,
+//!   one O(n²·m) symmetric low-rank update of `P`, never O(n³);
+//! - a new landmark appends two rows/columns: O(n), amortised growth of the buffer.
+
+use std::collections::HashMap;
+
+use nalgebra::{Cholesky, DMatrix, DMatrixView, DVector, Matrix2, Matrix3, Vector2, Vector3};
+
+use crate::angle::wrap_angle;
+use crate::association::{self, Candidate, Decision};
+use crate::config::{AssociationMode, FilterConfig, FilterMode, ObservationNoiseStd};
+use crate::covariance::JointCovariance;
+use crate::initialization::inverse_observation;
+use crate::motion_model::{propagate, MotionInput};
+use crate::observation_model::{predict, SensorMount};
+
+/// One range/bearing detection in the sensor frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Measured range (m), ≥ 0.
+    pub range_m: f64,
+    /// Measured bearing in the sensor frame (rad), in [−π, π].
+    pub bearing_rad: f64,
+    /// Landmark ID when the sensor supplies one.
+    pub id: Option<u32>,
+}
+
+/// How the sensor that produced a scan is mounted and how noisy it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorSetup {
+    /// Sensor pose on the robot.
+    pub mount: SensorMount,
+    /// σ of range and bearing.
+    pub noise: ObservationNoiseStd,
+}
+
+/// Why an observation was not used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RejectReason {
+    /// NaN or ∞ in range or bearing.
+    NonFinite,
+    /// Range below zero.
+    NegativeRange,
+    /// Bearing outside [−π, π].
+    BearingOutOfRange,
+    /// Known-ID association and the detection has no ID.
+    MissingId,
+    /// The same ID twice in one scan: neither can be trusted over the other.
+    DuplicateId,
+    /// Within the gate of a landmark another detection already claimed.
+    Ambiguous,
+    /// The predicted landmark sits on the sensor; the observation is undefined.
+    DegenerateGeometry,
+}
+
+impl RejectReason {
+    /// Short snake_case name, for counters and log lines.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RejectReason::NonFinite => "non_finite",
+            RejectReason::NegativeRange => "negative_range",
+            RejectReason::BearingOutOfRange => "bearing_out_of_range",
+            RejectReason::MissingId => "missing_id",
+            RejectReason::DuplicateId => "duplicate_id",
+            RejectReason::Ambiguous => "ambiguous",
+            RejectReason::DegenerateGeometry => "degenerate_geometry",
+        }
+    }
+}
+
+/// What happened to one observation of a scan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObservationOutcome {
+    /// Fused into the state as a re-observation of this landmark.
+    Updated {
+        /// Map ID.
+        landmark_id: u32,
+    },
+    /// First sighting: this landmark was added.
+    Initialized {
+        /// Map ID.
+        landmark_id: u32,
+    },
+    /// Re-observation ignored (odometry-only baseline).
+    Ignored {
+        /// Map ID.
+        landmark_id: u32,
+    },
+    /// Not used.
+    Rejected {
+        /// Why.
+        reason: RejectReason,
+    },
+}
+
+impl ObservationOutcome {
+    /// The map landmark this observation was attributed to, if any.
+    pub fn landmark_id(&self) -> Option<u32> {
+        match *self {
+            ObservationOutcome::Updated { landmark_id }
+            | ObservationOutcome::Initialized { landmark_id }
+            | ObservationOutcome::Ignored { landmark_id } => Some(landmark_id),
+            ObservationOutcome::Rejected { .. } => None,
+        }
+    }
+}
+
+/// Result of one scan update.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScanReport {
+    /// One outcome per input observation, in input order.
+    pub outcomes: Vec<ObservationOutcome>,
+    /// Normalised innovation squared of the batch, when anything was fused.
+    pub nis: Option<f64>,
+    /// Degrees of freedom of `nis` (measurement rows fused).
+    pub nis_dof: usize,
+}
+
+/// Errors of the filter API. The state is unchanged whenever one is returned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FilterError {
+    /// The configuration is unusable.
+    #[error("invalid filter configuration: {0}")]
+    InvalidConfig(String),
+    /// An input value is unusable.
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+    /// The update would have produced a non-finite or non-positive-definite quantity.
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+/// A read-only view of one mapped landmark.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LandmarkView {
+    /// Map ID (the detection ID in known-ID mode, a running number otherwise).
+    pub id: u32,
+    /// Estimated x (m).
+    pub x_m: f64,
+    /// Estimated y (m).
+    pub y_m: f64,
+    /// Marginal 2×2 covariance of the position.
+    pub covariance: Matrix2<f64>,
+    /// How many observations were fused into (or placed) this landmark.
+    pub observations: u32,
+}
+
+/// A feature of the map: where its coordinates live in the state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Slot {
+    pub id: u32,
+    pub offset: usize,
+    pub observations: u32,
+}
+
+/// Rows of the measurement model for one observed landmark.
+#[derive(Debug, Clone)]
+pub(crate) struct RowBlock {
+    /// Slot index of the landmark.
+    pub slot: usize,
+    /// k × 3 Jacobian with respect to the robot pose.
+    pub h_robot: DMatrix<f64>,
+    /// k × 2 Jacobian with respect to the landmark.
+    pub h_landmark: DMatrix<f64>,
+    /// Innovation `z − h(x)`, angles wrapped.
+    pub innovation: DVector<f64>,
+    /// Measurement noise.
+    pub r: DMatrix<f64>,
+}
+
+/// Joint-state EKF-SLAM.
+#[derive(Debug, Clone)]
+pub struct EkfSlam {
+    config: FilterConfig,
+    mean: Vec<f64>,
+    cov: JointCovariance,
+    slots: Vec<Slot>,
+    by_id: HashMap<u32, usize>,
+    next_id: u32,
+}
+
+/// Capacity reserved up front, in landmarks: avoids the first few reallocations.
+const INITIAL_LANDMARK_CAPACITY: usize = 16;
+
+impl EkfSlam {
+    /// A filter at `initial_pose` with an empty map.
+    pub fn new(config: &FilterConfig, initial_pose: [f64; 3]) -> Result<Self, FilterError> {
+        config.validate().map_err(FilterError::InvalidConfig)?;
+        if !initial_pose.iter().all(|v| v.is_finite()) {
+            return Err(FilterError::InvalidConfig(format!(
+                "initial pose must be finite, got {initial_pose:?}"
+            )));
+        }
+        let s = &config.initial_pose_std;
+        let p0 = DMatrix::from_diagonal(&DVector::from_vec(vec![
+            s.x_m.powi(2),
+            s.y_m.powi(2),
+            s.theta_rad.powi(2),
+        ]));
+        let mut mean = Vec::with_capacity(3 + 2 * INITIAL_LANDMARK_CAPACITY);
+        mean.extend_from_slice(&[
+            initial_pose[0],
+            initial_pose[1],
+            wrap_angle(initial_pose[2]),
+        ]);
+        Ok(Self {
+            config: config.clone(),
+            mean,
+            cov: JointCovariance::new(&p0, 3 + 2 * INITIAL_LANDMARK_CAPACITY),
+            slots: Vec::new(),
+            by_id: HashMap::new(),
+            next_id: 0,
+        })
+    }
+
+    /// The configuration in force.
+    pub fn config(&self) -> &FilterConfig {
+        &self.config
+    }
+
+    /// The sensor set-up from the configuration.
+    pub fn default_sensor(&self) -> SensorSetup {
+        SensorSetup {
+            mount: self.config.mount(),
+            noise: self.config.observation_noise_std,
+        }
+    }
+
+    /// Robot pose `[x, y, θ]`.
+    pub fn pose(&self) -> [f64; 3] {
+        [self.mean[0], self.mean[1], self.mean[2]]
+    }
+
+    fn pose_vec(&self) -> Vector3<f64> {
+        Vector3::new(self.mean[0], self.mean[1], self.mean[2])
+    }
+
+    /// Covariance of the robot pose.
+    pub fn pose_covariance(&self) -> Matrix3<f64> {
+        Matrix3::from_fn(|i, j| self.cov.get(i, j))
+    }
+
+    /// The joint mean.
+    pub fn mean(&self) -> &[f64] {
+        &self.mean
+    }
+
+    /// The joint covariance.
+    pub fn covariance(&self) -> DMatrixView<'_, f64> {
+        self.cov.view()
+    }
+
+    /// The covariance storage (capacity, symmetry checks).
+    pub fn covariance_storage(&self) -> &JointCovariance {
+        &self.cov
+    }
+
+    /// Number of mapped landmarks.
+    pub fn landmark_count(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Map IDs in state order.
+    pub fn landmark_ids(&self) -> impl Iterator<Item = u32> + '_ {
+        self.slots.iter().map(|s| s.id)
+    }
+
+    /// All mapped landmarks, in state order.
+    pub fn landmarks(&self) -> impl Iterator<Item = LandmarkView> + '_ {
+        self.slots.iter().map(|s| self.view_of(s))
+    }
+
+    /// One landmark by map ID.
+    pub fn landmark(&self, id: u32) -> Option<LandmarkView> {
+        self.by_id.get(&id).map(|&k| self.view_of(&self.slots[k]))
+    }
+
+    fn view_of(&self, s: &Slot) -> LandmarkView {
+        let o = s.offset;
+        LandmarkView {
+            id: s.id,
+            x_m: self.mean[o],
+            y_m: self.mean[o + 1],
+            covariance: Matrix2::new(
+                self.cov.get(o, o),
+                self.cov.get(o, o + 1),
+                self.cov.get(o + 1, o),
+                self.cov.get(o + 1, o + 1),
+            ),
+            observations: s.observations,
+        }
+    }
+
+    /// Prediction: `x_r ← f(x_r, u)`, `P_rr ← F P_rr Fᵀ + G Q Gᵀ`, `P_rm ← F P_rm`.
+    /// Landmark rows are untouched, so the cost is O(n).
+    pub fn predict(&mut self, input: &MotionInput) -> Result<(), FilterError> {
+        input.validate().map_err(FilterError::InvalidInput)?;
+        let step = propagate(&self.pose_vec(), input, &self.config.motion_noise());
+        let n = self.cov.dim();
+        let f = step.f;
+        let mut p = self.cov.view_mut();
+        let prr = Matrix3::from_fn(|i, j| p[(i, j)]);
+        let new_rr = f * prr * f.transpose() + step.q_pose;
+        for j in 0..3 {
+            for i in 0..3 {
+                p[(i, j)] = 0.5 * (new_rr[(i, j)] + new_rr[(j, i)]);
+            }
+        }
+        for j in 3..n {
+            let col = f * Vector3::new(p[(0, j)], p[(1, j)], p[(2, j)]);
+            for i in 0..3 {
+                p[(i, j)] = col[i];
+                p[(j, i)] = col[i];
+            }
+        }
+        self.mean[0] = step.pose[0];
+        self.mean[1] = step.pose[1];
+        self.mean[2] = step.pose[2];
+        Ok(())
+    }
+
+    /// Scan update with the configured sensor.
+    pub fn update(&mut self, observations: &[Observation]) -> Result<ScanReport, FilterError> {
+        let sensor = self.default_sensor();
+        self.update_with(observations, &sensor)
+    }
+
+    /// Scan update: validate, associate, fuse all re-observations in one batched correction,
+    /// then place the new landmarks from the corrected pose. A first sighting is never
+    /// fused as a correction as well.
+    pub fn update_with(
+        &mut self,
+        observations: &[Observation],
+        sensor: &SensorSetup,
+    ) -> Result<ScanReport, FilterError> {
+        let noise = &sensor.noise;
+        if !(noise.range_m.is_finite()
+            && noise.range_m > 0.0
+            && noise.bearing_rad.is_finite()
+            && noise.bearing_rad > 0.0)
+        {
+            return Err(FilterError::InvalidInput(format!(
+                "sensor noise must be finite and > 0, got {noise:?}"
+            )));
+        }
+        let mut outcomes: Vec<Option<ObservationOutcome>> = observations
+            .iter()
+            .map(|o| validate_observation(o).map(|reason| ObservationOutcome::Rejected { reason }))
+            .collect();
+        let decisions = self.associate(observations, &mut outcomes, sensor);
+
+        let r = Matrix2::new(noise.range_m.powi(2), 0.0, 0.0, noise.bearing_rad.powi(2));
+        let pose = self.pose_vec();
+        let mut blocks = Vec::new();
+        let mut fused = Vec::new();
+        for (i, d) in decisions.iter().enumerate() {
+            let Some(AssocResult::Existing(slot)) = d else {
+                continue;
+            };
+            let id = self.slots[*slot].id;
+            if self.config.mode == FilterMode::OdometryOnly {
+                outcomes[i] = Some(ObservationOutcome::Ignored { landmark_id: id });
+                continue;
+            }
+            let o = &observations[i];
+            let off = self.slots[*slot].offset;
+            let l = Vector2::new(self.mean[off], self.mean[off + 1]);
+            let Some(pred) = predict(&pose, &l, &sensor.mount) else {
+                outcomes[i] = Some(ObservationOutcome::Rejected {
+                    reason: RejectReason::DegenerateGeometry,
+                });
+                continue;
+            };
+            // ν = z − h(x), bearing wrapped
+            let nu = DVector::from_vec(vec![
+                o.range_m - pred.range_m,
+                wrap_angle(o.bearing_rad - pred.bearing_rad),
+            ]);
+            blocks.push(RowBlock {
+                slot: *slot,
+                h_robot: DMatrix::from_iterator(2, 3, pred.h_robot.iter().copied()),
+                h_landmark: DMatrix::from_iterator(2, 2, pred.h_landmark.iter().copied()),
+                innovation: nu,
+                r: DMatrix::from_iterator(2, 2, r.iter().copied()),
+            });
+            fused.push((i, id));
+        }
+        let nis = if blocks.is_empty() {
+            None
+        } else {
+            let nis = self.joint_update(&blocks)?;
+            for &(i, id) in &fused {
+                outcomes[i] = Some(ObservationOutcome::Updated { landmark_id: id });
+                let k = self.by_id[&id];
+                self.slots[k].observations += 1;
+            }
+            Some(nis)
+        };
+        let nis_dof = if nis.is_some() { 2 * fused.len() } else { 0 };
+
+        for (i, d) in decisions.iter().enumerate() {
+            if let Some(AssocResult::New(id)) = d {
+                let o = &observations[i];
+                self.add_landmark(*id, o.range_m, o.bearing_rad, sensor);
+                outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: *id });
+            }
+        }
+        Ok(ScanReport {
+            outcomes: outcomes
+                .into_iter()
+                .map(|o| o.expect("every observation has an outcome"))
+                .collect(),
+            nis,
+            nis_dof,
+        })
+    }
+
+    /// Decides for each still-valid observation: an existing slot, or a new landmark ID.
+    fn associate(
+        &mut self,
+        observations: &[Observation],
+        outcomes: &mut [Option<ObservationOutcome>],
+        sensor: &SensorSetup,
+    ) -> Vec<Option<AssocResult>> {
+        let mut result = vec![None; observations.len()];
+        match self.config.association {
+            AssociationMode::Known => {
+                let mut count: HashMap<u32, usize> = HashMap::new();
+                for (i, o) in observations.iter().enumerate() {
+                    if outcomes[i].is_some() {
+                        continue;
+                    }
+                    match o.id {
+                        None => {
+                            outcomes[i] = Some(ObservationOutcome::Rejected {
+                                reason: RejectReason::MissingId,
+                            })
+                        }
+                        Some(id) => *count.entry(id).or_default() += 1,
+                    }
+                }
+                for (i, o) in observations.iter().enumerate() {
+                    if outcomes[i].is_some() {
+                        continue;
+                    }
+                    let id = o.id.expect("checked above");
+                    if count[&id] > 1 {
+                        outcomes[i] = Some(ObservationOutcome::Rejected {
+                            reason: RejectReason::DuplicateId,
+                        });
+                        continue;
+                    }
+                    result[i] = Some(match self.by_id.get(&id) {
+                        Some(&slot) => AssocResult::Existing(slot),
+                        None => AssocResult::New(id),
+                    });
+                }
+            }
+            AssociationMode::NearestNeighbour => {
+                let candidates = self.mahalanobis_candidates(observations, outcomes, sensor);
+                let decisions = association::nearest_neighbour(
+                    &candidates,
+                    observations.len(),
+                    self.config.mahalanobis_threshold,
+                );
+                for (i, d) in decisions.into_iter().enumerate() {
+                    if outcomes[i].is_some() {
+                        continue;
+                    }
+                    result[i] = Some(match d {
+                        Decision::Match(slot) => AssocResult::Existing(slot),
+                        Decision::New => {
+                            let id = self.fresh_id();
+                            AssocResult::New(id)
+                        }
+                        Decision::Ambiguous => {
+                            outcomes[i] = Some(ObservationOutcome::Rejected {
+                                reason: RejectReason::Ambiguous,
+                            });
+                            continue;
+                        }
+                    });
+                }
+            }
+        }
+        result
+    }
+
+    fn fresh_id(&mut self) -> u32 {
+        while self.by_id.contains_key(&self.next_id) {
+            self.next_id += 1;
+        }
+        let id = self.next_id;
+        self.next_id += 1;
+        id
+    }
+
+    /// Squared Mahalanobis distance of every valid observation to every landmark. The
+    /// prediction and `S⁻¹` depend only on the landmark, so they are computed once each.
+    fn mahalanobis_candidates(
+        &self,
+        observations: &[Observation],
+        outcomes: &[Option<ObservationOutcome>],
+        sensor: &SensorSetup,
+    ) -> Vec<Candidate> {
+        let pose = self.pose_vec();
+        let r = Matrix2::new(
+            sensor.noise.range_m.powi(2),
+            0.0,
+            0.0,
+            sensor.noise.bearing_rad.powi(2),
+        );
+        let mut out = Vec::new();
+        for (k, s) in self.slots.iter().enumerate() {
+            let o = s.offset;
+            let l = Vector2::new(self.mean[o], self.mean[o + 1]);
+            let Some(pred) = predict(&pose, &l, &sensor.mount) else {
+                continue;
+            };
+            let idx = [0, 1, 2, o, o + 1];
+            let p5 = self.cov.gather_block(&idx);
+            let mut h = DMatrix::zeros(2, 5);
+            h.view_mut((0, 0), (2, 3)).copy_from(&pred.h_robot);
+            h.view_mut((0, 3), (2, 2)).copy_from(&pred.h_landmark);
+            let s_mat = &h * p5 * h.transpose();
+            let s2 = Matrix2::new(s_mat[(0, 0)], s_mat[(0, 1)], s_mat[(1, 0)], s_mat[(1, 1)]) + r;
+            let Some(s_inv) = s2.try_inverse() else {
+                continue;
+            };
+            for (i, ob) in observations.iter().enumerate() {
+                if outcomes[i].is_some() {
+                    continue;
+                }
+                let nu = Vector2::new(
+                    ob.range_m - pred.range_m,
+                    wrap_angle(ob.bearing_rad - pred.bearing_rad),
+                );
+                let d2 = (nu.transpose() * s_inv * nu)[(0, 0)];
+                if d2.is_finite() {
+                    out.push(Candidate {
+                        obs: i,
+                        landmark: k,
+                        d2,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Places a landmark from its first sighting:
+    /// `L = g(x_r, z)`, `P_LL = G_r P_rr G_rᵀ + G_z R G_zᵀ`, `P_Lx = G_r P_r·`.
+    fn add_landmark(&mut self, id: u32, range_m: f64, bearing_rad: f64, sensor: &SensorSetup) {
+        let inv = inverse_observation(&self.pose_vec(), range_m, bearing_rad, &sensor.mount);
+        let r = Matrix2::new(
+            sensor.noise.range_m.powi(2),
+            0.0,
+            0.0,
+            sensor.noise.bearing_rad.powi(2),
+        );
+        let robot_cols = self.cov.gather_columns(&[0, 1, 2]); // n × 3 = P_·r = P_r·ᵀ
+        let g_r = DMatrix::from_iterator(2, 3, inv.g_robot.iter().copied());
+        let cross = &g_r * robot_cols.transpose(); // 2 × n
+        let prr = self.pose_covariance();
+        let block = inv.g_robot * prr * inv.g_robot.transpose()
+            + inv.g_measurement * r * inv.g_measurement.transpose();
+        let offset = self.cov.dim();
+        self.cov
+            .push(&cross, &DMatrix::from_iterator(2, 2, block.iter().copied()));
+        self.mean.push(inv.landmark.x);
+        self.mean.push(inv.landmark.y);
+        self.by_id.insert(id, self.slots.len());
+        self.slots.push(Slot {
+            id,
+            offset,
+            observations: 1,
+        });
+    }
+
+    /// One batched EKF correction with a sparse `H`. Returns the NIS of the batch.
+    ///
+    /// With the compact `H_c` over the touched columns `c` (robot + observed landmarks):
+    /// ```text
+    /// B = P Hᵀ = P[:, c] H_cᵀ            (n × m)
+    /// S = H P Hᵀ + R = H_c B[c, :] + R    (m × m)
+    /// K = B S⁻¹                           (n × m)
+    /// x ← x + K ν
+    /// P ← (I − KH) P (I − KH)ᵀ + K R Kᵀ   (Joseph form)
+    ///   = P − K Bᵀ − B Kᵀ + K S Kᵀ        (expanded; equal for any K)
+    ///   = P + [K, −B] [K S − B, K]ᵀ
+    /// ```
+    pub(crate) fn joint_update(&mut self, blocks: &[RowBlock]) -> Result<f64, FilterError> {
+        let n = self.cov.dim();
+        let mut cols: Vec<usize> = vec![0, 1, 2];
+        let mut col_of: HashMap<usize, usize> = HashMap::new();
+        let m: usize = blocks.iter().map(|b| b.innovation.len()).sum();
+        for b in blocks {
+            let off = self.slots[b.slot].offset;
+            col_of.entry(off).or_insert_with(|| {
+                cols.push(off);
+                cols.push(off + 1);
+                cols.len() - 2
+            });
+        }
+        let mut h_c = DMatrix::zeros(m, cols.len());
+        let mut nu = DVector::zeros(m);
+        let mut r = DMatrix::zeros(m, m);
+        let mut row = 0;
+        for b in blocks {
+            let k = b.innovation.len();
+            let c = col_of[&self.slots[b.slot].offset];
+            h_c.view_mut((row, 0), (k, 3)).copy_from(&b.h_robot);
+            h_c.view_mut((row, c), (k, 2)).copy_from(&b.h_landmark);
+            nu.rows_mut(row, k).copy_from(&b.innovation);
+            r.view_mut((row, row), (k, k)).copy_from(&b.r);
+            row += k;
+        }
+        if !(h_c.iter().all(|v| v.is_finite()) && nu.iter().all(|v| v.is_finite())) {
+            return Err(FilterError::Numerical(
+                "non-finite Jacobian or innovation".into(),
+            ));
+        }
+        let p_cols = self.cov.gather_columns(&cols); // n × |c|
+        let b = &p_cols * h_c.transpose(); // n × m
+        let b_c = DMatrix::from_fn(cols.len(), m, |i, j| b[(cols[i], j)]);
+        let mut s = &h_c * b_c + &r;
+        s = (&s + s.transpose()) * 0.5;
+        let chol = Cholesky::new(s.clone()).ok_or_else(|| {
+            FilterError::Numerical("innovation covariance S is not positive definite".into())
+        })?;
+        let k_t = chol.solve(&b.transpose()); // m × n = S⁻¹ Bᵀ = Kᵀ
+        let nis = nu.dot(&chol.solve(&nu));
+        let dx = k_t.tr_mul(&nu); // K ν
+        if !(dx.iter().all(|v| v.is_finite()) && nis.is_finite()) {
+            return Err(FilterError::Numerical("non-finite gain".into()));
+        }
+        let k = k_t.transpose();
+        let mut a = DMatrix::zeros(n, 2 * m);
+        a.view_mut((0, 0), (n, m)).copy_from(&k);
+        a.view_mut((0, m), (n, m)).copy_from(&(-&b));
+        let mut c_t = DMatrix::zeros(2 * m, n);
+        c_t.view_mut((0, 0), (m, n))
+            .copy_from(&(&s * &k_t - b.transpose()));
+        c_t.view_mut((m, 0), (m, n)).copy_from(&k_t);
+        self.cov.add_symmetric_product(&a, &c_t);
+        for (x, d) in self.mean.iter_mut().zip(dx.iter()) {
+            *x += d;
+        }
+        self.mean[2] = wrap_angle(self.mean[2]);
+        Ok(nis)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum AssocResult {
+    Existing(usize),
+    New(u32),
+}
+
+fn validate_observation(o: &Observation) -> Option<RejectReason> {
+    if !(o.range_m.is_finite() && o.bearing_rad.is_finite()) {
+        return Some(RejectReason::NonFinite);
+    }
+    if o.range_m < 0.0 {
+        return Some(RejectReason::NegativeRange);
+    }
+    if o.bearing_rad.abs() > std::f64::consts::PI {
+        return Some(RejectReason::BearingOutOfRange);
+    }
+    None
+}
+
+#[cfg(test)]
+#[path = "filter_tests.rs"]
+mod tests;

@@ -1,0 +1,387 @@
+use super::*;
+use crate::config::{
+    MotionModelKind, MotionNoiseStd, ObservationNoiseStd, PoseStd, SensorMountConfig,
+};
+use rand::{rngs::StdRng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+fn config(association: AssociationMode) -> FilterConfig {
+    FilterConfig {
+        motion_model: MotionModelKind::Velocity,
+        motion_noise_std: MotionNoiseStd {
+            v_mps: 0.1,
+            omega_radps: 0.05,
+        },
+        observation_noise_std: ObservationNoiseStd {
+            range_m: 0.1,
+            bearing_rad: 0.02,
+        },
+        initial_pose_std: PoseStd::default(),
+        association,
+        mahalanobis_threshold: 9.0,
+        sensor_mount: SensorMountConfig::default(),
+        mode: FilterMode::Slam,
+    }
+}
+
+fn obs(range_m: f64, bearing_rad: f64, id: u32) -> Observation {
+    Observation {
+        range_m,
+        bearing_rad,
+        id: Some(id),
+    }
+}
+
+fn sensor(range_m: f64, bearing_rad: f64) -> SensorSetup {
+    SensorSetup {
+        mount: SensorMount::default(),
+        noise: ObservationNoiseStd {
+            range_m,
+            bearing_rad,
+        },
+    }
+}
+
+#[test]
+fn update_matches_hand_worked_example() {
+    // Robot known exactly at the origin; landmark placed at (2, 0) with P_LL = diag(0.5, 0.5)
+    // (σr² = 0.5, r²σβ² = 4 · 0.125).
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    f.update_with(&[obs(2.0, 0.0, 7)], &sensor(0.5f64.sqrt(), 0.125f64.sqrt()))
+        .unwrap();
+    let l = f.landmark(7).unwrap();
+    assert!((l.x_m - 2.0).abs() < 1e-12 && l.y_m.abs() < 1e-12);
+    assert!(
+        (l.covariance - Matrix2::new(0.5, 0.0, 0.0, 0.5))
+            .abs()
+            .max()
+            < 1e-12
+    );
+
+    // z = (2.1, 0.05), R = diag(0.01, 0.01). H_L = [[1, 0], [0, 1/2]],
+    // S = diag(0.51, 0.135), K_L = diag(0.5/0.51, 0.25/0.135), ν = (0.1, 0.05).
+    let report = f
+        .update_with(&[obs(2.1, 0.05, 7)], &sensor(0.1, 0.1))
+        .unwrap();
+    assert_eq!(
+        report.outcomes,
+        vec![ObservationOutcome::Updated { landmark_id: 7 }]
+    );
+    let l = f.landmark(7).unwrap();
+    assert!((l.x_m - (2.0 + 0.5 / 0.51 * 0.1)).abs() < 1e-12);
+    assert!((l.y_m - (0.25 / 0.135 * 0.05)).abs() < 1e-12);
+    assert!((l.covariance[(0, 0)] - 0.5 * 0.01 / 0.51).abs() < 1e-12);
+    assert!((l.covariance[(1, 1)] - (1.0 - 0.25 / 0.135 * 0.5) * 0.5).abs() < 1e-12);
+    assert!(l.covariance[(0, 1)].abs() < 1e-12);
+    // NIS = 0.1²/0.51 + 0.05²/0.135
+    let nis = report.nis.unwrap();
+    assert!((nis - (0.01 / 0.51 + 0.0025 / 0.135)).abs() < 1e-12);
+    assert_eq!(report.nis_dof, 2);
+    // The robot was known exactly and stays so.
+    assert_eq!(f.pose(), [0.0, 0.0, 0.0]);
+}
+
+fn exercised_filter(seed: u64) -> EkfSlam {
+    let mut cfg = config(AssociationMode::Known);
+    cfg.initial_pose_std = PoseStd {
+        x_m: 0.1,
+        y_m: 0.2,
+        theta_rad: 0.05,
+    };
+    let mut f = EkfSlam::new(&cfg, [0.5, -0.3, 0.4]).unwrap();
+    let mut rng = StdRng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, 0.05).unwrap();
+    for (id, (r, b)) in [(2.0, 0.3), (3.0, -1.0), (4.0, 2.0), (2.5, -2.8)]
+        .into_iter()
+        .enumerate()
+    {
+        f.update(&[obs(r, b, id as u32)]).unwrap();
+        f.predict(&MotionInput::Velocity {
+            v_mps: 0.5 + noise.sample(&mut rng),
+            omega_radps: 0.2,
+            dt_s: 0.5,
+        })
+        .unwrap();
+    }
+    f
+}
+
+/// Dense reference: the full H and the literal Joseph form.
+fn dense_update(f: &EkfSlam, observations: &[Observation]) -> (DVector<f64>, DMatrix<f64>) {
+    let n = f.mean().len();
+    let x = DVector::from_column_slice(f.mean());
+    let p = f.covariance().into_owned();
+    let m = 2 * observations.len();
+    let mut h = DMatrix::zeros(m, n);
+    let mut nu = DVector::zeros(m);
+    let sensor = f.default_sensor();
+    let r1 = Matrix2::new(
+        sensor.noise.range_m.powi(2),
+        0.0,
+        0.0,
+        sensor.noise.bearing_rad.powi(2),
+    );
+    let mut r = DMatrix::zeros(m, m);
+    for (k, o) in observations.iter().enumerate() {
+        let slot = f.by_id[&o.id.unwrap()];
+        let off = f.slots[slot].offset;
+        let pred = predict(
+            &Vector3::new(x[0], x[1], x[2]),
+            &Vector2::new(x[off], x[off + 1]),
+            &sensor.mount,
+        )
+        .unwrap();
+        h.view_mut((2 * k, 0), (2, 3)).copy_from(&pred.h_robot);
+        h.view_mut((2 * k, off), (2, 2)).copy_from(&pred.h_landmark);
+        nu[2 * k] = o.range_m - pred.range_m;
+        nu[2 * k + 1] = wrap_angle(o.bearing_rad - pred.bearing_rad);
+        r.view_mut((2 * k, 2 * k), (2, 2)).copy_from(&r1);
+    }
+    let s = &h * &p * h.transpose() + &r;
+    let k = &p * h.transpose() * s.try_inverse().unwrap();
+    let i_kh = DMatrix::identity(n, n) - &k * &h;
+    let p_new = &i_kh * &p * i_kh.transpose() + &k * &r * k.transpose();
+    let mut x_new = x + &k * nu;
+    x_new[2] = wrap_angle(x_new[2]);
+    (x_new, p_new)
+}
+
+#[test]
+fn batched_sparse_update_equals_dense_joseph() {
+    let mut f = exercised_filter(3);
+    let scan = [obs(2.2, 0.1, 0), obs(3.4, -0.8, 2), obs(1.9, 2.9, 3)];
+    let (x_ref, p_ref) = dense_update(&f, &scan);
+    f.update(&scan).unwrap();
+    let x = DVector::from_column_slice(f.mean());
+    assert!((x - x_ref).abs().max() < 1e-10);
+    assert!((f.covariance().into_owned() - p_ref).abs().max() < 1e-10);
+    assert_eq!(f.covariance_storage().asymmetry(), 0.0);
+}
+
+#[test]
+fn initialization_cross_covariance_is_the_linearised_formula() {
+    let mut f = exercised_filter(5);
+    let p_before = f.covariance().into_owned();
+    let pose = Vector3::new(f.mean()[0], f.mean()[1], f.mean()[2]);
+    let (r, b) = (3.3, -0.7);
+    f.update(&[obs(r, b, 42)]).unwrap();
+    let n = p_before.nrows();
+    let inv = inverse_observation(&pose, r, b, &SensorMount::default());
+    // Full Jacobian of the augmentation [x; g(x_r, z)] with respect to [x; z].
+    let mut jx = DMatrix::zeros(n + 2, n);
+    jx.view_mut((0, 0), (n, n)).fill_with_identity();
+    jx.view_mut((n, 0), (2, 3)).copy_from(&inv.g_robot);
+    let mut jz = DMatrix::zeros(n + 2, 2);
+    jz.view_mut((n, 0), (2, 2)).copy_from(&inv.g_measurement);
+    let rz = DMatrix::from_diagonal(&DVector::from_vec(vec![0.1f64.powi(2), 0.02f64.powi(2)]));
+    let expected = &jx * &p_before * jx.transpose() + &jz * rz * jz.transpose();
+    assert!((f.covariance().into_owned() - expected).abs().max() < 1e-12);
+    let l = f.landmark(42).unwrap();
+    assert!((l.x_m - inv.landmark.x).abs() < 1e-12);
+}
+
+#[test]
+fn first_sighting_is_not_reused_as_a_correction() {
+    let mut f = exercised_filter(9);
+    let before = f.pose_covariance();
+    let rep = f.update(&[obs(2.0, 0.5, 99)]).unwrap();
+    assert_eq!(
+        rep.outcomes,
+        vec![ObservationOutcome::Initialized { landmark_id: 99 }]
+    );
+    assert!(rep.nis.is_none());
+    assert_eq!(f.pose_covariance(), before);
+}
+
+fn min_eigenvalue(p: &DMatrix<f64>) -> f64 {
+    p.clone().symmetric_eigen().eigenvalues.min()
+}
+
+#[test]
+fn covariance_stays_symmetric_and_psd_over_thousands_of_steps() {
+    let landmarks: Vec<(f64, f64)> = (0..12)
+        .map(|k| {
+            let a = k as f64 * 0.52;
+            (
+                (6.0 + (k % 3) as f64) * a.cos(),
+                (6.0 + (k % 3) as f64) * a.sin(),
+            )
+        })
+        .collect();
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [6.0, 0.0, 1.57]).unwrap();
+    let mut truth: Vector3<f64> = Vector3::new(6.0, 0.0, 1.57);
+    let mut rng = StdRng::seed_from_u64(11);
+    let nv = Normal::new(0.0, 0.1).unwrap();
+    let nw = Normal::new(0.0, 0.05).unwrap();
+    let nr = Normal::new(0.0, 0.1).unwrap();
+    let nb = Normal::new(0.0, 0.02).unwrap();
+    let (v, w, dt) = (1.0, 1.0 / 6.0, 0.1);
+    for step in 0..3000 {
+        truth = Vector3::new(
+            truth[0] + v * dt * truth[2].cos(),
+            truth[1] + v * dt * truth[2].sin(),
+            wrap_angle(truth[2] + w * dt),
+        );
+        f.predict(&MotionInput::Velocity {
+            v_mps: v + nv.sample(&mut rng),
+            omega_radps: w + nw.sample(&mut rng),
+            dt_s: dt,
+        })
+        .unwrap();
+        if step % 5 == 0 {
+            let scan: Vec<Observation> = landmarks
+                .iter()
+                .enumerate()
+                .filter_map(|(id, &(lx, ly))| {
+                    let (dx, dy) = (lx - truth[0], ly - truth[1]);
+                    let r = (dx * dx + dy * dy).sqrt();
+                    (r < 8.0).then(|| {
+                        obs(
+                            r + nr.sample(&mut rng),
+                            wrap_angle(dy.atan2(dx) - truth[2] + nb.sample(&mut rng)),
+                            id as u32,
+                        )
+                    })
+                })
+                .collect();
+            f.update(&scan).unwrap();
+        }
+        assert_eq!(f.covariance_storage().asymmetry(), 0.0);
+    }
+    let p = f.covariance().into_owned();
+    let scale = p.diagonal().max();
+    assert!(
+        min_eigenvalue(&p) > -1e-12 * scale,
+        "{}",
+        min_eigenvalue(&p)
+    );
+    assert!(f.mean().iter().all(|v| v.is_finite()));
+    assert_eq!(f.landmark_count(), 12);
+}
+
+#[test]
+fn bad_observations_are_rejected_and_leave_the_state_untouched() {
+    let mut f = exercised_filter(13);
+    let mean = f.mean().to_vec();
+    let p = f.covariance().into_owned();
+    let bad = [
+        obs(f64::NAN, 0.0, 0),
+        obs(2.0, f64::INFINITY, 1),
+        obs(-1.0, 0.0, 2),
+        obs(2.0, 4.0, 3),
+        Observation {
+            range_m: 2.0,
+            bearing_rad: 0.1,
+            id: None,
+        },
+        obs(2.0, 0.1, 77),
+        obs(2.1, 0.1, 77),
+    ];
+    let rep = f.update(&bad).unwrap();
+    let reasons: Vec<_> = rep
+        .outcomes
+        .iter()
+        .map(|o| match o {
+            ObservationOutcome::Rejected { reason } => Some(*reason),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        reasons,
+        vec![
+            Some(RejectReason::NonFinite),
+            Some(RejectReason::NonFinite),
+            Some(RejectReason::NegativeRange),
+            Some(RejectReason::BearingOutOfRange),
+            Some(RejectReason::MissingId),
+            Some(RejectReason::DuplicateId),
+            Some(RejectReason::DuplicateId),
+        ]
+    );
+    assert_eq!(f.mean(), &mean[..]);
+    assert_eq!(f.covariance().into_owned(), p);
+    assert!(f
+        .predict(&MotionInput::Odometry {
+            ds_m: f64::NAN,
+            dtheta_rad: 0.0,
+            dt_s: 0.1
+        })
+        .is_err());
+    assert_eq!(f.mean(), &mean[..]);
+}
+
+#[test]
+fn nearest_neighbour_reassociates_and_creates() {
+    let mut f = EkfSlam::new(&config(AssociationMode::NearestNeighbour), [0.0, 0.0, 0.0]).unwrap();
+    let anon = |r: f64, b: f64| Observation {
+        range_m: r,
+        bearing_rad: b,
+        id: None,
+    };
+    let rep = f.update(&[anon(3.0, 0.0), anon(3.0, 1.5)]).unwrap();
+    assert_eq!(f.landmark_count(), 2);
+    assert!(matches!(
+        rep.outcomes[0],
+        ObservationOutcome::Initialized { .. }
+    ));
+    // Re-sighting both, slightly perturbed, plus one far from both.
+    let rep = f
+        .update(&[anon(3.05, 1.49), anon(2.98, 0.01), anon(5.0, -2.0)])
+        .unwrap();
+    let ids: Vec<_> = f.landmark_ids().collect();
+    assert_eq!(
+        rep.outcomes[0],
+        ObservationOutcome::Updated {
+            landmark_id: ids[1]
+        }
+    );
+    assert_eq!(
+        rep.outcomes[1],
+        ObservationOutcome::Updated {
+            landmark_id: ids[0]
+        }
+    );
+    assert!(matches!(
+        rep.outcomes[2],
+        ObservationOutcome::Initialized { .. }
+    ));
+    assert_eq!(f.landmark_count(), 3);
+}
+
+#[test]
+fn odometry_only_ignores_reobservations() {
+    let mut cfg = config(AssociationMode::Known);
+    cfg.mode = FilterMode::OdometryOnly;
+    let mut f = EkfSlam::new(&cfg, [0.0, 0.0, 0.0]).unwrap();
+    f.update(&[obs(2.0, 0.0, 1)]).unwrap();
+    let before = f.mean().to_vec();
+    let rep = f.update(&[obs(2.5, 0.1, 1)]).unwrap();
+    assert_eq!(
+        rep.outcomes,
+        vec![ObservationOutcome::Ignored { landmark_id: 1 }]
+    );
+    assert_eq!(f.mean(), &before[..]);
+}
+
+#[test]
+fn sensor_mount_is_honoured() {
+    let mut cfg = config(AssociationMode::Known);
+    cfg.sensor_mount = SensorMountConfig {
+        x_m: 0.5,
+        y_m: 0.0,
+        yaw_rad: std::f64::consts::FRAC_PI_2,
+    };
+    let mut f = EkfSlam::new(&cfg, [1.0, 1.0, 0.0]).unwrap();
+    // Sensor at (1.5, 1) looking along +y: a landmark 2 m straight ahead of it is at (1.5, 3).
+    f.update(&[obs(2.0, 0.0, 5)]).unwrap();
+    let l = f.landmark(5).unwrap();
+    assert!((l.x_m - 1.5).abs() < 1e-12 && (l.y_m - 3.0).abs() < 1e-12);
+}
+
+#[test]
+fn runs_are_deterministic() {
+    let a = exercised_filter(21);
+    let b = exercised_filter(21);
+    assert_eq!(a.mean(), b.mean());
+    assert_eq!(a.covariance().into_owned(), b.covariance().into_owned());
+}
