@@ -1,0 +1,364 @@
+//! Range–bearing sensor: visibility gating, measurement noise and faults.
+//!
+//! Measurements are taken from the **true** pose:
+//! ```text
+//! r = √(Δx² + Δy²) + n_r + b_r,                       n_r ~ N(0, σ_r²)
+//! β = wrap(atan2(Δy, Δx) − θ + n_β + b_β),            n_β ~ N(0, σ_β²)
+//! ```
+//! (body-frame bearing, wrapped to (−π, π]; `b_r`, `b_β` are the fault biases, 0 by default).
+//! A landmark is visible when `min_range ≤ r_true ≤ max_range` and `|β_true| ≤ fov/2`.
+//!
+//! **Negative ranges.** A real sensor never reports a negative range, and clamping to 0
+//! would pile probability mass on an impossible value. If `r_true + n_r + b_r < 0` the
+//! range noise is *redrawn* (rejection sampling, i.e. the reported range follows the
+//! Gaussian truncated at 0 — exactly the conditional distribution given a valid return);
+//! after [`MAX_RANGE_REDRAWS`] failed draws (only possible with a large negative bias) the
+//! detection is dropped. With the small range noise of all shipped scenarios and
+//! landmarks never closer than several σ_r, this never triggers.
+//!
+//! **Faults** (all off by default), drawn from a separate RNG stream:
+//! * missed detection: each visible landmark is reported with probability `p_d`;
+//! * wrong ID: with probability `wrong_id_fraction` a supplied ID is replaced by the ID
+//!   of another landmark chosen uniformly (the truth keeps the real landmark);
+//! * clutter: `Poisson(clutter_mean_per_scan)` false detections per scan, uniform in range
+//!   over `[min_range, max_range]` and in bearing over the FOV, without ID, truth `None`.
+//!
+//! The detections of a scan are finally shuffled (own RNG stream) so that nothing
+//! downstream can depend on list order (e.g. "landmark i is detection i").
+
+use crate::angle::wrap_angle;
+use crate::config::{FaultsConfig, IdMode, SensorConfig, SimError};
+use crate::world::{range_bearing, TrueLandmark};
+use rand::seq::SliceRandom;
+use rand::{Rng, RngExt};
+use rand_distr::{Distribution, Poisson, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// Number of range-noise draws before a detection whose range stays negative is dropped.
+pub const MAX_RANGE_REDRAWS: usize = 16;
+
+/// One detection as the estimator sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Detection {
+    /// Measured range, m (≥ 0).
+    pub range_m: f64,
+    /// Measured body-frame bearing, rad, in (−π, π].
+    pub bearing_rad: f64,
+    /// Reported landmark ID (`None` with `ids: withheld` and for clutter).
+    pub id: Option<u32>,
+}
+
+/// One scan as the estimator sees it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scan {
+    /// Time of the scan, s.
+    pub time_s: f64,
+    /// Detections in random order.
+    pub detections: Vec<Detection>,
+}
+
+/// Evaluator-only truth of a scan.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ScanTruth {
+    /// For detection `i` of the scan, the true landmark ID, or `None` for clutter.
+    pub landmark: Vec<Option<u32>>,
+}
+
+/// Visibility gate on the true range and bearing.
+///
+/// `min_range ≤ r ≤ max_range` and `|β| ≤ fov/2` (always true for a 360° sensor).
+pub fn is_visible(cfg: &SensorConfig, true_range_m: f64, true_bearing_rad: f64) -> bool {
+    true_range_m >= cfg.min_range_m
+        && true_range_m <= cfg.max_range_m
+        && true_bearing_rad.abs() <= 0.5 * cfg.fov_rad
+}
+
+/// The random sources one scan draws from (separate streams; see the module docs).
+pub struct ScanRngs<'a, R: Rng + ?Sized> {
+    /// Measurement noise.
+    pub noise: &'a mut R,
+    /// Missed detections, wrong IDs and clutter.
+    pub faults: &'a mut R,
+    /// Shuffling of the detection order.
+    pub order: &'a mut R,
+}
+
+/// The simulated range–bearing sensor.
+#[derive(Debug, Clone)]
+pub struct Sensor {
+    cfg: SensorConfig,
+    faults: FaultsConfig,
+    clutter: Option<Poisson<f64>>,
+}
+
+impl Sensor {
+    /// Builds the sensor from validated configuration sections.
+    pub fn new(cfg: &SensorConfig, faults: &FaultsConfig) -> Result<Self, SimError> {
+        let clutter = if faults.clutter_mean_per_scan > 0.0 {
+            Some(
+                Poisson::new(faults.clutter_mean_per_scan).map_err(|e| SimError::Invalid {
+                    key: "faults.clutter_mean_per_scan".into(),
+                    reason: e.to_string(),
+                })?,
+            )
+        } else {
+            None
+        };
+        Ok(Self {
+            cfg: cfg.clone(),
+            faults: *faults,
+            clutter,
+        })
+    }
+
+    /// The sensor configuration.
+    pub fn config(&self) -> &SensorConfig {
+        &self.cfg
+    }
+
+    /// Takes one scan at `time_s` from the true `pose`.
+    ///
+    /// Draw order (fixed, for reproducibility): landmarks in configuration order; for each
+    /// visible landmark the noise stream gives the range noise (plus redraws) then the
+    /// bearing noise — drawn whether or not the detection is later missed, so switching
+    /// faults on does not change the noise of the other detections — and the fault stream
+    /// gives the missed-detection and wrong-ID draws; then the clutter count and the
+    /// clutter points; finally the order stream shuffles.
+    pub fn scan<R: Rng + ?Sized>(
+        &self,
+        time_s: f64,
+        pose: [f64; 3],
+        landmarks: &[TrueLandmark],
+        rngs: ScanRngs<'_, R>,
+    ) -> (Scan, ScanTruth) {
+        let ScanRngs {
+            noise,
+            faults,
+            order,
+        } = rngs;
+        let f = &self.faults;
+        let supplied = self.cfg.ids == IdMode::Supplied;
+        let mut out: Vec<(Detection, Option<u32>)> = Vec::new();
+
+        for (i, lm) in landmarks.iter().enumerate() {
+            let (r_true, b_true) = range_bearing(pose, lm.x_m, lm.y_m);
+            if !is_visible(&self.cfg, r_true, b_true) {
+                continue;
+            }
+            // r = r_true + n_r + b_r, redrawn while negative (truncated Gaussian).
+            let mut range = None;
+            for _ in 0..MAX_RANGE_REDRAWS {
+                let n_r: f64 = noise.sample(StandardNormal);
+                let r = r_true + self.cfg.noise_std.range_m * n_r + f.range_bias_m;
+                if r >= 0.0 {
+                    range = Some(r);
+                    break;
+                }
+            }
+            // β = wrap(β_true + n_β + b_β)
+            let n_b: f64 = noise.sample(StandardNormal);
+            let bearing =
+                wrap_angle(b_true + self.cfg.noise_std.bearing_rad * n_b + f.bearing_bias_rad);
+
+            // Missed detection with probability 1 − p_d.
+            if f.detection_probability < 1.0 && !faults.random_bool(f.detection_probability) {
+                continue;
+            }
+            let mut id = if supplied { Some(lm.id) } else { None };
+            // Wrong ID: replace by another landmark's ID, chosen uniformly among the others.
+            if supplied && f.wrong_id_fraction > 0.0 && faults.random_bool(f.wrong_id_fraction) {
+                let j = faults.random_range(0..landmarks.len() - 1);
+                let j = if j >= i { j + 1 } else { j };
+                id = Some(landmarks[j].id);
+            }
+            if let Some(range_m) = range {
+                out.push((
+                    Detection {
+                        range_m,
+                        bearing_rad: bearing,
+                        id,
+                    },
+                    Some(lm.id),
+                ));
+            }
+        }
+
+        if let Some(poisson) = &self.clutter {
+            let n = poisson.sample(faults) as usize;
+            let half_fov = 0.5 * self.cfg.fov_rad;
+            for _ in 0..n {
+                let u: f64 = faults.random();
+                let w: f64 = faults.random();
+                // r ~ U[min, max], β ~ U[−fov/2, fov/2] (wrapped; 360° gives U(−π, π])
+                let range_m =
+                    self.cfg.min_range_m + (self.cfg.max_range_m - self.cfg.min_range_m) * u;
+                let bearing_rad = wrap_angle(-half_fov + self.cfg.fov_rad * w);
+                out.push((
+                    Detection {
+                        range_m,
+                        bearing_rad,
+                        id: None,
+                    },
+                    None,
+                ));
+            }
+        }
+
+        out.shuffle(order);
+        let (detections, landmark): (Vec<_>, Vec<_>) = out.into_iter().unzip();
+        (Scan { time_s, detections }, ScanTruth { landmark })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SensorNoiseStd;
+    use rand::rngs::StdRng;
+    use rand::SeedableRng;
+    use std::f64::consts::{PI, TAU};
+
+    fn cfg(fov: f64, min: f64, max: f64, sr: f64, sb: f64) -> SensorConfig {
+        SensorConfig {
+            period_s: 1.0,
+            max_range_m: max,
+            min_range_m: min,
+            fov_rad: fov,
+            noise_std: SensorNoiseStd {
+                range_m: sr,
+                bearing_rad: sb,
+            },
+            ids: IdMode::Supplied,
+        }
+    }
+
+    fn lm(id: u32, x: f64, y: f64) -> TrueLandmark {
+        TrueLandmark { id, x_m: x, y_m: y }
+    }
+
+    fn run(s: &Sensor, pose: [f64; 3], lms: &[TrueLandmark], seed: u64) -> (Scan, ScanTruth) {
+        let mut a = StdRng::seed_from_u64(seed);
+        let mut b = StdRng::seed_from_u64(seed + 1);
+        let mut c = StdRng::seed_from_u64(seed + 2);
+        s.scan(
+            0.0,
+            pose,
+            lms,
+            ScanRngs {
+                noise: &mut a,
+                faults: &mut b,
+                order: &mut c,
+            },
+        )
+    }
+
+    #[test]
+    fn fov_and_range_gating() {
+        // 90° FOV, 1..5 m
+        let c = cfg(PI / 2.0, 1.0, 5.0, 0.0, 0.0);
+        let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+        let lms = [
+            lm(0, 3.0, 0.0),   // ahead, 3 m: visible
+            lm(1, 3.0, 2.9),   // 44° left: visible
+            lm(2, 3.0, 3.1),   // 46° left: outside FOV
+            lm(3, 0.5, 0.0),   // too close
+            lm(4, 5.5, 0.0),   // too far
+            lm(5, -3.0, 0.0),  // behind
+            lm(6, 2.0, -1.99), // 44.9° right: visible
+            lm(7, 5.0, 0.0),   // exactly max range: visible
+        ];
+        let (scan, truth) = run(&s, [0.0, 0.0, 0.0], &lms, 1);
+        let mut seen: Vec<u32> = truth.landmark.iter().map(|t| t.unwrap()).collect();
+        seen.sort();
+        assert_eq!(seen, vec![0, 1, 6, 7]);
+        // noise-free: exact geometry, IDs supplied and consistent with truth
+        for (d, t) in scan.detections.iter().zip(&truth.landmark) {
+            assert_eq!(d.id, *t);
+            let l = lms[t.unwrap() as usize];
+            let (r, b) = range_bearing([0.0, 0.0, 0.0], l.x_m, l.y_m);
+            assert_eq!((d.range_m, d.bearing_rad), (r, b));
+        }
+        // 360°: everything within range, including behind
+        let c = cfg(TAU, 1.0, 5.0, 0.0, 0.0);
+        let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+        let (_, truth) = run(&s, [0.0, 0.0, 0.0], &lms, 1);
+        assert_eq!(truth.landmark.len(), 6);
+    }
+
+    #[test]
+    fn bearing_wraps_near_pi() {
+        // Landmark straight behind; bearing noise makes it straddle ±π.
+        let c = cfg(TAU, 0.0, 10.0, 0.01, 0.05);
+        let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+        let lms = [lm(0, -3.0, 0.0)];
+        let (mut pos, mut neg) = (0, 0);
+        for seed in 0..400 {
+            let (scan, _) = run(&s, [0.0, 0.0, 0.0], &lms, seed * 7);
+            let b = scan.detections[0].bearing_rad;
+            assert!(b > -PI && b <= PI, "{b}");
+            assert!(PI - b.abs() < 0.3, "{b}");
+            if b > 0.0 {
+                pos += 1
+            } else {
+                neg += 1
+            }
+        }
+        assert!(pos > 100 && neg > 100, "{pos} {neg}");
+    }
+
+    #[test]
+    fn ids_withheld() {
+        let mut c = cfg(TAU, 0.0, 10.0, 0.1, 0.01);
+        c.ids = IdMode::Withheld;
+        let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+        let lms = [lm(4, 1.0, 0.0), lm(9, 0.0, 2.0)];
+        let (scan, truth) = run(&s, [0.0, 0.0, 0.0], &lms, 3);
+        assert!(scan.detections.iter().all(|d| d.id.is_none()));
+        let mut t: Vec<_> = truth.landmark.iter().map(|x| x.unwrap()).collect();
+        t.sort();
+        assert_eq!(t, vec![4, 9]);
+    }
+
+    #[test]
+    fn negative_range_is_redrawn_never_clamped() {
+        // Huge noise relative to the range: reported ranges must be ≥ 0 and not pile up at 0.
+        let c = cfg(TAU, 0.0, 10.0, 1.0, 0.0);
+        let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+        let lms = [lm(0, 0.2, 0.0)];
+        let mut zeros = 0;
+        for seed in 0..500 {
+            let (scan, _) = run(&s, [0.0, 0.0, 0.0], &lms, seed * 3);
+            assert_eq!(scan.detections.len(), 1);
+            let r = scan.detections[0].range_m;
+            assert!(r >= 0.0);
+            if r == 0.0 {
+                zeros += 1;
+            }
+        }
+        assert_eq!(zeros, 0);
+        // A bias that makes every draw negative drops the detection instead.
+        let f = FaultsConfig {
+            range_bias_m: -100.0,
+            ..FaultsConfig::default()
+        };
+        let s = Sensor::new(&c, &f).unwrap();
+        let (scan, truth) = run(&s, [0.0, 0.0, 0.0], &lms, 1);
+        assert!(scan.detections.is_empty() && truth.landmark.is_empty());
+    }
+
+    #[test]
+    fn shuffled_order() {
+        let c = cfg(TAU, 0.0, 100.0, 0.0, 0.0);
+        let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+        let lms: Vec<_> = (0..10).map(|i| lm(i, i as f64 + 1.0, 0.5)).collect();
+        let mut in_order = 0;
+        for seed in 0..20 {
+            let (_, truth) = run(&s, [0.0, 0.0, 0.0], &lms, seed * 5);
+            let ids: Vec<u32> = truth.landmark.iter().map(|t| t.unwrap()).collect();
+            if ids == (0..10).collect::<Vec<_>>() {
+                in_order += 1;
+            }
+        }
+        assert!(in_order <= 1);
+    }
+}
