@@ -1,0 +1,312 @@
+//! Byte-for-byte conformance of the message types with rclpy's serializer.
+//!
+//! Each case builds the same value as `scripts/interop/gen_vectors.py` (same names, same
+//! index formulas, documented there and below) and checks, against the vector
+//! `tests/vectors/<case>.hex` that rclpy's `serialize_message` produced:
+//! - the ROS type name in the vector's `# type:` line is `T::ros_type_name()`;
+//! - `to_cdr(value)` (ros2-client's CDR adapter + encapsulation header) equals the vector;
+//! - `from_cdr(vector)` gives the value back.
+//!
+//! Formulas: f(i) = (i - 10) / 7 (float64), g(i) = f(i) as f32, n(i) = 37 i - 500 (int32),
+//! u(i) = 1000003 i (uint32), b(i, k) = [(7 i + 13 j) mod 256 for j < k] (uint8[]).
+
+use std::{fmt::Debug, fs, path::PathBuf};
+
+use msgs::{
+    builtin_interfaces::{Duration, Time},
+    ekf_slam_msgs::{EvaluationState, SlamState},
+    from_cdr,
+    geometry_msgs::{
+        Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
+        Transform, TransformStamped, Twist, TwistWithCovariance, Vector3,
+    },
+    mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation},
+    nav_msgs::{Odometry, Path},
+    rosgraph_msgs::Clock,
+    sensor_msgs::CompressedImage,
+    std_msgs::{ColorRGBA, Header},
+    tf2_msgs::TFMessage,
+    to_cdr,
+    visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate},
+    RosMessage,
+};
+use serde::{de::DeserializeOwned, Serialize};
+
+// ------------------------------------------------------------------------------ formulas
+fn f(i: i32) -> f64 {
+    (f64::from(i) - 10.0) / 7.0
+}
+fn g(i: i32) -> f32 {
+    f(i) as f32
+}
+fn n(i: i32) -> i32 {
+    37 * i - 500
+}
+fn u(i: u32) -> u32 {
+    1_000_003 * i
+}
+fn b(i: u32, k: u32) -> Vec<u8> {
+    (0..k).map(|j| ((7 * i + 13 * j) % 256) as u8).collect()
+}
+
+// ------------------------------------------------------------------------------ builders
+fn time(i: i32) -> Time {
+    Time { sec: n(i), nanosec: (12345 * i + 6789) as u32 }
+}
+fn duration(i: i32) -> Duration {
+    Duration { sec: n(i), nanosec: (12345 * i + 6789) as u32 }
+}
+fn header(i: i32, frame: &str) -> Header {
+    Header::new(time(i), frame)
+}
+fn color(i: i32) -> ColorRGBA {
+    ColorRGBA::new(g(i), g(i + 1), g(i + 2), g(i + 3))
+}
+fn point(i: i32) -> Point {
+    Point::new(f(i), f(i + 1), f(i + 2))
+}
+fn vector3(i: i32) -> Vector3 {
+    Vector3::new(f(i), f(i + 1), f(i + 2))
+}
+fn quat(i: i32) -> Quaternion {
+    Quaternion { x: f(i), y: f(i + 1), z: f(i + 2), w: f(i + 3) }
+}
+fn pose(i: i32) -> Pose {
+    Pose { position: point(i), orientation: quat(i + 3) }
+}
+fn cov36(i: i32) -> [f64; 36] {
+    std::array::from_fn(|k| f(i + k as i32))
+}
+fn pose_stamped(i: i32, frame: &str) -> PoseStamped {
+    PoseStamped { header: header(i, frame), pose: pose(i + 1) }
+}
+fn pose_cov(i: i32) -> PoseWithCovariance {
+    PoseWithCovariance { pose: pose(i), covariance: cov36(i + 7) }
+}
+fn twist(i: i32) -> Twist {
+    Twist { linear: vector3(i), angular: vector3(i + 3) }
+}
+fn twist_cov(i: i32) -> TwistWithCovariance {
+    TwistWithCovariance { twist: twist(i), covariance: cov36(i + 6) }
+}
+fn transform(i: i32) -> Transform {
+    Transform { translation: vector3(i), rotation: quat(i + 3) }
+}
+fn transform_stamped(i: i32, frame: &str, child: &str) -> TransformStamped {
+    TransformStamped {
+        header: header(i, frame),
+        child_frame_id: child.into(),
+        transform: transform(i + 1),
+    }
+}
+fn image(i: i32, format: &str, k: u32) -> CompressedImage {
+    CompressedImage { header: header(i, "camera"), format: format.into(), data: b(i as u32, k) }
+}
+fn uv(i: i32) -> UVCoordinate {
+    UVCoordinate { u: g(i), v: g(i + 1) }
+}
+fn marker(i: i32) -> Marker {
+    Marker {
+        header: header(i, "map"),
+        ns: "landmarks_ü".into(),
+        id: n(i + 1),
+        type_: Marker::TRIANGLE_LIST,
+        action: Marker::DELETEALL,
+        pose: pose(i + 2),
+        scale: vector3(i + 9),
+        color: color(i + 12),
+        lifetime: duration(i + 16),
+        frame_locked: true,
+        points: (0..3).map(|k| point(i + 20 + 3 * k)).collect(),
+        colors: (0..3).map(|k| color(i + 30 + 4 * k)).collect(),
+        texture_resource: "embedded://tex.png".into(),
+        texture: image(i + 45, "png", 6),
+        uv_coordinates: (0..3).map(|k| uv(i + 50 + 2 * k)).collect(),
+        text: "Repère ① – ok".into(),
+        mesh_resource: "package://ekf_slam/mesh.dae".into(),
+        mesh_file: MeshFile { filename: "mesh.dae".into(), data: b((i + 60) as u32, 7) },
+        mesh_use_embedded_materials: true,
+    }
+}
+fn single(i: i32) -> SingleRangeBearingObservation {
+    SingleRangeBearingObservation { range: f(i), yaw: f(i + 1), pitch: f(i + 2), id: n(i) }
+}
+
+// ------------------------------------------------------------------------------ check
+fn vectors_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/vectors")
+}
+
+/// Reads a vector file: its `# type:` line and its bytes.
+fn read_vector(case: &str) -> (String, Vec<u8>) {
+    let path = vectors_dir().join(format!("{case}.hex"));
+    let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let ros_type = text
+        .lines()
+        .find_map(|l| l.strip_prefix("# type: "))
+        .unwrap_or_else(|| panic!("{case}: no '# type:' line"))
+        .to_string();
+    let hex: String = text.lines().filter(|l| !l.starts_with('#')).collect::<String>();
+    let hex: Vec<u8> = hex.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
+    let bytes = hex
+        .chunks(2)
+        .map(|p| u8::from_str_radix(std::str::from_utf8(p).unwrap(), 16).unwrap())
+        .collect();
+    (ros_type, bytes)
+}
+
+fn check<T>(case: &str, value: &T)
+where
+    T: RosMessage + Serialize + DeserializeOwned + PartialEq + Debug,
+{
+    let (ros_type, expected) = read_vector(case);
+    assert_eq!(T::ros_type_name(), ros_type, "{case}: type name");
+    let ours = to_cdr(value).expect("serialize");
+    if let Some(k) = (0..ours.len().max(expected.len())).find(|&k| ours.get(k) != expected.get(k)) {
+        panic!(
+            "{case}: first difference at byte {k} (ours {} bytes, rclpy {} bytes)\n ours: {:02x?}\nrclpy: {:02x?}",
+            ours.len(),
+            expected.len(),
+            &ours[k.saturating_sub(8)..(k + 8).min(ours.len())],
+            &expected[k.saturating_sub(8)..(k + 8).min(expected.len())],
+        );
+    }
+    let back: T = from_cdr(&expected).expect("deserialize");
+    assert_eq!(&back, value, "{case}: deserialized value");
+}
+
+/// One `#[test]` per case, named like its vector file, plus the list of all case names.
+macro_rules! cases {
+    ($($case:ident => $value:expr;)*) => {
+        $(
+            #[test]
+            #[allow(non_snake_case)]
+            fn $case() {
+                check(stringify!($case), &$value);
+            }
+        )*
+        const CASES: &[&str] = &[$(stringify!($case)),*];
+    };
+}
+
+cases! {
+    builtin_interfaces__Time => time(3);
+    builtin_interfaces__Duration => duration(4);
+    std_msgs__Header => header(5, "base_link");
+    std_msgs__Header__empty_frame => header(6, "");
+    std_msgs__Header__non_ascii => header(7, "carte_é_地図");
+    std_msgs__ColorRGBA => color(8);
+    geometry_msgs__Point => point(9);
+    geometry_msgs__Vector3 => vector3(10);
+    geometry_msgs__Quaternion => quat(11);
+    geometry_msgs__Quaternion__default => Quaternion::default();
+    geometry_msgs__Pose => pose(12);
+    geometry_msgs__PoseStamped => pose_stamped(13, "map");
+    geometry_msgs__PoseWithCovariance => pose_cov(14);
+    geometry_msgs__PoseWithCovarianceStamped =>
+        PoseWithCovarianceStamped { header: header(15, "odom"), pose: pose_cov(16) };
+    geometry_msgs__Twist => twist(17);
+    geometry_msgs__TwistWithCovariance => twist_cov(18);
+    geometry_msgs__Transform => transform(19);
+    geometry_msgs__TransformStamped => transform_stamped(20, "map", "base_link");
+    nav_msgs__Odometry => Odometry {
+        header: header(21, "odom"),
+        child_frame_id: "base_footprint".into(),
+        pose: pose_cov(22),
+        twist: twist_cov(23),
+    };
+    nav_msgs__Path => Path {
+        header: header(24, "map"),
+        poses: (0..3).map(|k| pose_stamped(25 + 10 * k, "map")).collect(),
+    };
+    nav_msgs__Path__empty => Path { header: header(26, "map"), poses: vec![] };
+    sensor_msgs__CompressedImage => image(27, "png", 11);
+    visualization_msgs__UVCoordinate => uv(28);
+    visualization_msgs__MeshFile => MeshFile { filename: "mesh.stl".into(), data: b(30, 5) };
+    visualization_msgs__Marker => marker(31);
+    visualization_msgs__Marker__default => Marker::default();
+    visualization_msgs__MarkerArray => MarkerArray { markers: vec![marker(100), Marker::default()] };
+    tf2_msgs__TFMessage => TFMessage {
+        transforms: vec![
+            transform_stamped(200, "map", "odom"),
+            transform_stamped(210, "odom", "base_link"),
+        ],
+    };
+    tf2_msgs__TFMessage__empty => TFMessage { transforms: vec![] };
+    rosgraph_msgs__Clock => Clock { clock: time(220) };
+    mrpt_msgs__SingleRangeBearingObservation => single(221);
+    mrpt_msgs__ObservationRangeBearing => ObservationRangeBearing {
+        header: header(230, "base_link"),
+        sensor_pose_on_robot: pose(231),
+        min_sensor_distance: f(238),
+        max_sensor_distance: f(239),
+        sensor_std_range: f(240),
+        sensor_std_yaw: f(241),
+        sensor_std_pitch: f(242),
+        sensed_data: (0..3).map(|k| single(250 + 4 * k)).collect(),
+    };
+    ekf_slam_msgs__SlamState__full => SlamState {
+        header: header(300, "map"),
+        landmark_ids: vec![3, -17],
+        mean: (0..7).map(|k| f(310 + k)).collect(),
+        covariance_layout: SlamState::COVARIANCE_FULL,
+        covariance: (0..49).map(|k| f(320 + k)).collect(),
+    };
+    ekf_slam_msgs__SlamState__blocks => SlamState {
+        header: header(400, "map"),
+        landmark_ids: vec![5, 8, 13],
+        mean: (0..9).map(|k| f(410 + k)).collect(),
+        covariance_layout: SlamState::COVARIANCE_BLOCKS,
+        covariance: (0..39).map(|k| f(420 + k)).collect(),
+    };
+    ekf_slam_msgs__SlamState__default => SlamState::default();
+    ekf_slam_msgs__EvaluationState => EvaluationState {
+        header: header(500, "map"),
+        position_error_m: f(501),
+        heading_error_rad: f(502),
+        map_rms_m: f(503),
+        landmarks_mapped: u(504),
+        landmarks_total: u(505),
+        pose_nees: f(506),
+        wrong_associations: u(507),
+    };
+}
+
+/// Every vector file has a case here (and so nothing rclpy produced goes unchecked).
+#[test]
+fn every_vector_is_checked() {
+    let mut files: Vec<String> = fs::read_dir(vectors_dir())
+        .expect("tests/vectors")
+        .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".hex").map(String::from))
+        .collect();
+    files.sort();
+    let mut cases: Vec<String> = CASES.iter().map(|s| s.to_string()).collect();
+    cases.sort();
+    assert_eq!(files, cases);
+}
+
+/// Hand-computed layout of an alignment-sensitive case, independent of rclpy: CDR aligns
+/// each primitive to its size relative to the body start (after the 4-byte header), strings
+/// and sequences are a uint32 length then the items, strings count their NUL.
+#[test]
+fn slam_state_layout_by_hand() {
+    let s = SlamState {
+        header: Header::new(Time { sec: 1, nanosec: 2 }, ""),
+        landmark_ids: vec![],
+        mean: vec![],
+        covariance_layout: SlamState::COVARIANCE_BLOCKS,
+        covariance: vec![0.5],
+    };
+    let mut expected = vec![0, 1, 0, 0]; // CDR_LE, options 0
+    expected.extend([1, 0, 0, 0, 2, 0, 0, 0]); // stamp                     body 0..8
+    expected.extend([1, 0, 0, 0, 0]); // frame_id "": length 1, NUL          8..13
+    expected.extend([0, 0, 0]); // padding to 4                             13..16
+    expected.extend([0, 0, 0, 0]); // landmark_ids: length 0                16..20
+    expected.extend([0, 0, 0, 0]); // mean: length 0                        20..24
+    expected.push(1); // covariance_layout                                  24
+    expected.extend([0, 0, 0]); // padding to 4                             25..28
+    expected.extend([1, 0, 0, 0]); // covariance: length 1                  28..32
+    expected.extend(0.5f64.to_le_bytes()); // float64, already 8-aligned    32..40
+    assert_eq!(to_cdr(&s).unwrap(), expected);
+    assert_eq!(from_cdr::<SlamState>(&expected).unwrap(), s);
+}
