@@ -42,18 +42,24 @@ pub fn to_cdr<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
 /// endianness). More than 3 bytes left after the value are an error.
 pub fn from_cdr<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CdrError> {
     if bytes.len() < 4 {
-        return Err(CdrError(format!("{} bytes, shorter than the header", bytes.len())));
+        return Err(CdrError(format!(
+            "{} bytes, shorter than the header",
+            bytes.len()
+        )));
     }
-    let rep_id = RepresentationIdentifier::from_bytes(&bytes[..2]).map_err(|e| CdrError(e.to_string()))?;
+    let rep_id =
+        RepresentationIdentifier::from_bytes(&bytes[..2]).map_err(|e| CdrError(e.to_string()))?;
     if rep_id != RepresentationIdentifier::CDR_LE && rep_id != RepresentationIdentifier::CDR_BE {
         return Err(CdrError(format!("unsupported representation {rep_id:?}")));
     }
-    let (value, used) =
-        deserialize_from_cdr_with_rep_id::<T>(&bytes[4..], rep_id).map_err(|e| CdrError(e.to_string()))?;
+    let (value, used) = deserialize_from_cdr_with_rep_id::<T>(&bytes[4..], rep_id)
+        .map_err(|e| CdrError(e.to_string()))?;
     // Some writers pad the payload to a multiple of 4 bytes: accept up to 3 trailing bytes.
     let extra = bytes.len() - 4 - used;
     if extra > 3 {
-        return Err(CdrError(format!("{extra} unexpected bytes after the value")));
+        return Err(CdrError(format!(
+            "{extra} unexpected bytes after the value"
+        )));
     }
     Ok(value)
 }

@@ -16,7 +16,11 @@ pub struct SingleRangeBearingObservation {
     /// Landmark id, or [`SingleRangeBearingObservation::INVALID_LANDMARK_ID`] if unknown.
     pub id: i32,
 }
-ros_message!(SingleRangeBearingObservation, "mrpt_msgs", "SingleRangeBearingObservation");
+ros_message!(
+    SingleRangeBearingObservation,
+    "mrpt_msgs",
+    "SingleRangeBearingObservation"
+);
 
 impl SingleRangeBearingObservation {
     /// `id` of a detection whose landmark is not identified (a convention of the .msg comments,
@@ -44,4 +48,8 @@ pub struct ObservationRangeBearing {
     /// The detections.
     pub sensed_data: Vec<SingleRangeBearingObservation>,
 }
-ros_message!(ObservationRangeBearing, "mrpt_msgs", "ObservationRangeBearing");
+ros_message!(
+    ObservationRangeBearing,
+    "mrpt_msgs",
+    "ObservationRangeBearing"
+);

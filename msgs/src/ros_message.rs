@@ -34,7 +34,11 @@ pub trait RosMessage: Message {
 /// Creates the topic `name` carrying messages of type `M` on `node`.
 ///
 /// Shorthand for `node.create_topic(name, M::type_name(), qos)`.
-pub fn create_topic<M: RosMessage>(node: &Node, name: &Name, qos: &QosProfile) -> CreateResult<Topic> {
+pub fn create_topic<M: RosMessage>(
+    node: &Node,
+    name: &Name,
+    qos: &QosProfile,
+) -> CreateResult<Topic> {
     node.create_topic(name, M::type_name(), qos)
 }
 

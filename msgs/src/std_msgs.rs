@@ -17,7 +17,10 @@ ros_message!(Header, "std_msgs", "Header");
 impl Header {
     /// A header with the given stamp and frame.
     pub fn new(stamp: Time, frame_id: impl Into<String>) -> Self {
-        Header { stamp, frame_id: frame_id.into() }
+        Header {
+            stamp,
+            frame_id: frame_id.into(),
+        }
     }
 }
 

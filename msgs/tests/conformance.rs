@@ -51,10 +51,16 @@ fn b(i: u32, k: u32) -> Vec<u8> {
 
 // ------------------------------------------------------------------------------ builders
 fn time(i: i32) -> Time {
-    Time { sec: n(i), nanosec: (12345 * i + 6789) as u32 }
+    Time {
+        sec: n(i),
+        nanosec: (12345 * i + 6789) as u32,
+    }
 }
 fn duration(i: i32) -> Duration {
-    Duration { sec: n(i), nanosec: (12345 * i + 6789) as u32 }
+    Duration {
+        sec: n(i),
+        nanosec: (12345 * i + 6789) as u32,
+    }
 }
 fn header(i: i32, frame: &str) -> Header {
     Header::new(time(i), frame)
@@ -69,28 +75,51 @@ fn vector3(i: i32) -> Vector3 {
     Vector3::new(f(i), f(i + 1), f(i + 2))
 }
 fn quat(i: i32) -> Quaternion {
-    Quaternion { x: f(i), y: f(i + 1), z: f(i + 2), w: f(i + 3) }
+    Quaternion {
+        x: f(i),
+        y: f(i + 1),
+        z: f(i + 2),
+        w: f(i + 3),
+    }
 }
 fn pose(i: i32) -> Pose {
-    Pose { position: point(i), orientation: quat(i + 3) }
+    Pose {
+        position: point(i),
+        orientation: quat(i + 3),
+    }
 }
 fn cov36(i: i32) -> [f64; 36] {
     std::array::from_fn(|k| f(i + k as i32))
 }
 fn pose_stamped(i: i32, frame: &str) -> PoseStamped {
-    PoseStamped { header: header(i, frame), pose: pose(i + 1) }
+    PoseStamped {
+        header: header(i, frame),
+        pose: pose(i + 1),
+    }
 }
 fn pose_cov(i: i32) -> PoseWithCovariance {
-    PoseWithCovariance { pose: pose(i), covariance: cov36(i + 7) }
+    PoseWithCovariance {
+        pose: pose(i),
+        covariance: cov36(i + 7),
+    }
 }
 fn twist(i: i32) -> Twist {
-    Twist { linear: vector3(i), angular: vector3(i + 3) }
+    Twist {
+        linear: vector3(i),
+        angular: vector3(i + 3),
+    }
 }
 fn twist_cov(i: i32) -> TwistWithCovariance {
-    TwistWithCovariance { twist: twist(i), covariance: cov36(i + 6) }
+    TwistWithCovariance {
+        twist: twist(i),
+        covariance: cov36(i + 6),
+    }
 }
 fn transform(i: i32) -> Transform {
-    Transform { translation: vector3(i), rotation: quat(i + 3) }
+    Transform {
+        translation: vector3(i),
+        rotation: quat(i + 3),
+    }
 }
 fn transform_stamped(i: i32, frame: &str, child: &str) -> TransformStamped {
     TransformStamped {
@@ -100,10 +129,17 @@ fn transform_stamped(i: i32, frame: &str, child: &str) -> TransformStamped {
     }
 }
 fn image(i: i32, format: &str, k: u32) -> CompressedImage {
-    CompressedImage { header: header(i, "camera"), format: format.into(), data: b(i as u32, k) }
+    CompressedImage {
+        header: header(i, "camera"),
+        format: format.into(),
+        data: b(i as u32, k),
+    }
 }
 fn uv(i: i32) -> UVCoordinate {
-    UVCoordinate { u: g(i), v: g(i + 1) }
+    UVCoordinate {
+        u: g(i),
+        v: g(i + 1),
+    }
 }
 fn marker(i: i32) -> Marker {
     Marker {
@@ -124,12 +160,20 @@ fn marker(i: i32) -> Marker {
         uv_coordinates: (0..3).map(|k| uv(i + 50 + 2 * k)).collect(),
         text: "Repère ① – ok".into(),
         mesh_resource: "package://ekf_slam/mesh.dae".into(),
-        mesh_file: MeshFile { filename: "mesh.dae".into(), data: b((i + 60) as u32, 7) },
+        mesh_file: MeshFile {
+            filename: "mesh.dae".into(),
+            data: b((i + 60) as u32, 7),
+        },
         mesh_use_embedded_materials: true,
     }
 }
 fn single(i: i32) -> SingleRangeBearingObservation {
-    SingleRangeBearingObservation { range: f(i), yaw: f(i + 1), pitch: f(i + 2), id: n(i) }
+    SingleRangeBearingObservation {
+        range: f(i),
+        yaw: f(i + 1),
+        pitch: f(i + 2),
+        id: n(i),
+    }
 }
 
 // ------------------------------------------------------------------------------ check
@@ -146,7 +190,10 @@ fn read_vector(case: &str) -> (String, Vec<u8>) {
         .find_map(|l| l.strip_prefix("# type: "))
         .unwrap_or_else(|| panic!("{case}: no '# type:' line"))
         .to_string();
-    let hex: String = text.lines().filter(|l| !l.starts_with('#')).collect::<String>();
+    let hex: String = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .collect::<String>();
     let hex: Vec<u8> = hex.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
     let bytes = hex
         .chunks(2)
@@ -277,7 +324,13 @@ cases! {
 fn every_vector_is_checked() {
     let mut files: Vec<String> = fs::read_dir(vectors_dir())
         .expect("tests/vectors")
-        .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".hex").map(String::from))
+        .filter_map(|e| {
+            e.ok()?
+                .file_name()
+                .to_str()?
+                .strip_suffix(".hex")
+                .map(String::from)
+        })
         .collect();
     files.sort();
     let mut cases: Vec<String> = CASES.iter().map(|s| s.to_string()).collect();

@@ -59,7 +59,10 @@ impl fmt::Display for SlamStateError {
                 write!(f, "SlamState mean has {actual} values, expected {expected}")
             }
             Self::CovarianceLength { expected, actual } => {
-                write!(f, "SlamState covariance has {actual} values, expected {expected}")
+                write!(
+                    f,
+                    "SlamState covariance has {actual} values, expected {expected}"
+                )
             }
             Self::UnknownLayout(l) => write!(f, "unknown SlamState covariance_layout {l}"),
         }
@@ -157,7 +160,10 @@ impl SlamState {
     pub fn validate(&self) -> Result<(), SlamStateError> {
         let n = self.dim();
         if self.mean.len() != n {
-            return Err(SlamStateError::MeanLength { expected: n, actual: self.mean.len() });
+            return Err(SlamStateError::MeanLength {
+                expected: n,
+                actual: self.mean.len(),
+            });
         }
         let expected = match self.covariance_layout {
             Self::COVARIANCE_FULL => n * n,
@@ -208,7 +214,9 @@ impl SlamState {
             (true, false) => start(lm(col).0) + 4 + row * 2 + lm(col).1,
             // Only the robot-landmark block is stored: use its transpose.
             (false, true) => start(lm(row).0) + 4 + col * 2 + lm(row).1,
-            (false, false) if lm(row).0 == lm(col).0 => start(lm(row).0) + lm(row).1 * 2 + lm(col).1,
+            (false, false) if lm(row).0 == lm(col).0 => {
+                start(lm(row).0) + lm(row).1 * 2 + lm(col).1
+            }
             (false, false) => return None,
         };
         Some(self.covariance[offset])
@@ -229,7 +237,11 @@ impl SlamState {
         self.block(0, ROBOT + 2 * l)
     }
 
-    fn block<const R: usize, const C: usize>(&self, row: usize, col: usize) -> Option<[[f64; C]; R]> {
+    fn block<const R: usize, const C: usize>(
+        &self,
+        row: usize,
+        col: usize,
+    ) -> Option<[[f64; C]; R]> {
         let mut out = [[0.0; C]; R];
         for (i, out_row) in out.iter_mut().enumerate() {
             for (j, v) in out_row.iter_mut().enumerate() {
@@ -268,8 +280,14 @@ mod tests {
         assert_eq!(blocks.covariance.len(), 29);
         for s in [&full, &blocks] {
             assert_eq!(s.robot_covariance().unwrap()[1][2], p(1, 2));
-            assert_eq!(s.landmark_covariance(1).unwrap(), [[p(5, 5), p(5, 6)], [p(6, 5), p(6, 6)]]);
-            assert_eq!(s.robot_landmark_covariance(0).unwrap()[2], [p(2, 3), p(2, 4)]);
+            assert_eq!(
+                s.landmark_covariance(1).unwrap(),
+                [[p(5, 5), p(5, 6)], [p(6, 5), p(6, 6)]]
+            );
+            assert_eq!(
+                s.robot_landmark_covariance(0).unwrap()[2],
+                [p(2, 3), p(2, 4)]
+            );
             assert_eq!(s.covariance_entry(4, 1), Some(p(4, 1)));
             assert_eq!(s.landmark_position(1), Some([5.0, 6.0]));
             assert_eq!(s.landmark_index(9), Some(1));
@@ -286,7 +304,9 @@ mod tests {
             (100 * i + j) as f64
         })
         .unwrap();
-        let expected = [0, 1, 2, 100, 101, 102, 200, 201, 202, 303, 304, 403, 404, 3, 4, 103, 104, 203, 204];
+        let expected = [
+            0, 1, 2, 100, 101, 102, 200, 201, 202, 303, 304, 403, 404, 3, 4, 103, 104, 203, 204,
+        ];
         assert_eq!(s.covariance, expected.map(f64::from).to_vec());
         // The lower robot-landmark block is read as the transpose of the stored upper one.
         assert_eq!(s.covariance_entry(4, 2), Some(204.0));
@@ -298,15 +318,24 @@ mod tests {
         assert!(SlamState::full(h.clone(), vec![1], vec![0.0; 5], vec![0.0; 25]).is_ok());
         assert_eq!(
             SlamState::full(h.clone(), vec![1], vec![0.0; 5], vec![0.0; 24]),
-            Err(SlamStateError::CovarianceLength { expected: 25, actual: 24 })
+            Err(SlamStateError::CovarianceLength {
+                expected: 25,
+                actual: 24
+            })
         );
         assert_eq!(
             SlamState::blocks(h.clone(), vec![1], vec![0.0; 5], vec![0.0; 20]),
-            Err(SlamStateError::CovarianceLength { expected: 19, actual: 20 })
+            Err(SlamStateError::CovarianceLength {
+                expected: 19,
+                actual: 20
+            })
         );
         assert_eq!(
             SlamState::full(h, vec![], vec![0.0; 4], vec![0.0; 9]),
-            Err(SlamStateError::MeanLength { expected: 3, actual: 4 })
+            Err(SlamStateError::MeanLength {
+                expected: 3,
+                actual: 4
+            })
         );
         let mut s = state(SlamState::COVARIANCE_FULL);
         s.covariance_layout = 7;

@@ -19,7 +19,10 @@ ros_message!(PoseWithCovariance, "geometry_msgs", "PoseWithCovariance");
 
 impl Default for PoseWithCovariance {
     fn default() -> Self {
-        PoseWithCovariance { pose: Pose::default(), covariance: [0.0; 36] }
+        PoseWithCovariance {
+            pose: Pose::default(),
+            covariance: [0.0; 36],
+        }
     }
 }
 
@@ -31,7 +34,11 @@ pub struct PoseWithCovarianceStamped {
     /// Pose and covariance.
     pub pose: PoseWithCovariance,
 }
-ros_message!(PoseWithCovarianceStamped, "geometry_msgs", "PoseWithCovarianceStamped");
+ros_message!(
+    PoseWithCovarianceStamped,
+    "geometry_msgs",
+    "PoseWithCovarianceStamped"
+);
 
 /// `geometry_msgs/msg/TwistWithCovariance`: a twist with its 6x6 covariance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,6 +53,9 @@ ros_message!(TwistWithCovariance, "geometry_msgs", "TwistWithCovariance");
 
 impl Default for TwistWithCovariance {
     fn default() -> Self {
-        TwistWithCovariance { twist: Twist::default(), covariance: [0.0; 36] }
+        TwistWithCovariance {
+            twist: Twist::default(),
+            covariance: [0.0; 36],
+        }
     }
 }

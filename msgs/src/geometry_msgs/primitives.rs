@@ -65,12 +65,22 @@ impl Default for Quaternion {
 
 impl Quaternion {
     /// The identity rotation.
-    pub const IDENTITY: Quaternion = Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
+    pub const IDENTITY: Quaternion = Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+        w: 1.0,
+    };
 
     /// The rotation by `yaw_rad` about +z.
     pub fn from_yaw(yaw_rad: f64) -> Self {
         let (s, c) = (0.5 * yaw_rad).sin_cos();
-        Quaternion { x: 0.0, y: 0.0, z: s, w: c }
+        Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: s,
+            w: c,
+        }
     }
 
     /// Yaw (rotation about +z, in (-π, π]) of this orientation, ZYX convention.
@@ -94,7 +104,10 @@ ros_message!(Pose, "geometry_msgs", "Pose");
 impl Pose {
     /// The planar pose `(x, y, yaw)`, at z = 0.
     pub fn from_xy_yaw(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {
-        Pose { position: Point::new(x_m, y_m, 0.0), orientation: Quaternion::from_yaw(yaw_rad) }
+        Pose {
+            position: Point::new(x_m, y_m, 0.0),
+            orientation: Quaternion::from_yaw(yaw_rad),
+        }
     }
 }
 
