@@ -1,0 +1,39 @@
+name: course_consistent
+description: >-
+  Same run as course_default (same seed, trajectory, landmarks and simulation noise) but the
+  filter noise equals the simulation noise (Q = Q_Sim, Py = Py_Sim). Compare with
+  course_default to see the effect of the 2× pessimistic noise on the covariance and NEES
+  (an unbiased, consistent filter should give an average NEES near 3).
+seed: 1
+simulation:
+  landmarks:
+    - { id: 0, x_m: 0.00, y_m: 5.00 }
+    - { id: 1, x_m: 11.00, y_m: 1.00 }
+    - { id: 2, x_m: 3.00, y_m: 15.00 }
+    - { id: 3, x_m: -5.00, y_m: 20.00 }
+  initial_pose: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }
+  dt_s: 0.1
+  duration_s: 80.0
+  controls:
+    constant: { v_mps: 1.0, omega_radps: 0.1 }   # calc_input: circle of radius 10 m, 62.8 s per loop
+  odometry_noise_std: { v_mps: 0.1, omega_radps: 0.017453292519943295 }
+  sensor:
+    period_s: 0.1
+    max_range_m: 10.0
+    min_range_m: 0.0
+    fov_rad: 6.283185307179586   # 360°
+    noise_std: { range_m: 0.1, bearing_rad: 0.08726646259971647 }
+    ids: supplied
+  faults:
+    clutter_mean_per_scan: 0.0
+    detection_probability: 1.0
+    wrong_id_fraction: 0.0
+    range_bias_m: 0.0
+    bearing_bias_rad: 0.0
+filter:   # = simulation noise
+  motion_model: velocity
+  motion_noise_std: { v_mps: 0.1, omega_radps: 0.017453292519943295 }
+  observation_noise_std: { range_m: 0.1, bearing_rad: 0.08726646259971647 }
+  initial_pose_std: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }
+  association: known
+  mahalanobis_threshold: 9.0
