@@ -987,4 +987,81 @@ mod tests {
         assert!((s.within_3sigma_x - 2.0 / 3.0).abs() < 1e-12);
         assert_eq!(s.within_3sigma_y, 1.0);
     }
+
+    /// An "oracle" estimator (truth pose, exact landmarks, correct associations) scored
+    /// on a simulated run: zero errors, no wrong associations, precision = recall = 1.
+    #[test]
+    fn oracle_estimator_on_a_simulated_run() {
+        use crate::simulator::Simulator;
+        for matching in [
+            LandmarkMatching::KnownIds,
+            LandmarkMatching::ByInitialization,
+        ] {
+            let mut cfg = crate::config::tests::basic();
+            cfg.sensor.max_range_m = 12.0;
+            cfg.duration_s = Some(30.0);
+            let mut sim = Simulator::new(&cfg, 4).unwrap();
+            let truth_lms = sim.landmarks().to_vec();
+            let mut ev = Evaluator::new(&truth_lms, matching);
+            // truth ID -> map ID assigned by the oracle (0, 1, 2, … in order of first sighting)
+            let mut map_of: HashMap<u32, u32> = HashMap::new();
+            let p = PoseEstimate {
+                pose: [0.0; 3],
+                covariance: [[0.01, 0.0, 0.0], [0.0, 0.01, 0.0], [0.0, 0.0, 0.001]],
+            };
+            while let Some(step) = sim.step() {
+                let mut recs = Vec::new();
+                if let Some(st) = &step.scan_truth {
+                    for (i, t) in st.landmark.iter().enumerate() {
+                        let a = t.unwrap();
+                        let next = map_of.len() as u32;
+                        let new = !map_of.contains_key(&a);
+                        let m = *map_of.entry(a).or_insert(match matching {
+                            LandmarkMatching::KnownIds => a,
+                            LandmarkMatching::ByInitialization => next,
+                        });
+                        recs.push(rec(i, Some(m), new));
+                    }
+                }
+                let map: Vec<LandmarkEstimate> = map_of
+                    .iter()
+                    .map(|(a, m)| {
+                        let l = truth_lms.iter().find(|l| l.id == *a).unwrap();
+                        est(*m, l.x_m, l.y_m)
+                    })
+                    .collect();
+                let pe = PoseEstimate {
+                    pose: step.truth.pose,
+                    ..p
+                };
+                let row = ev
+                    .evaluate(
+                        &step.truth,
+                        &EstimateSnapshot {
+                            pose: &pe,
+                            landmarks: &map,
+                            scan: step.scan_truth.as_ref().map(|t| ScanAssociations {
+                                records: &recs,
+                                truth: t,
+                            }),
+                            nis: None,
+                        },
+                    )
+                    .unwrap();
+                assert_eq!(row.position_error_m, 0.0);
+                assert_eq!(row.pose_nees, Some(0.0));
+                assert_eq!(row.spurious_landmarks, 0);
+                assert_eq!(row.map_rms_m.unwrap_or(0.0), 0.0);
+            }
+            let s = ev.summary();
+            assert_eq!(s.steps, 300);
+            assert_eq!(s.final_landmarks_initialized, 2, "{matching:?}");
+            assert_eq!(s.wrong_associations, 0);
+            assert_eq!(s.missed_associations, 0);
+            assert!(s.fused_associations > 100);
+            assert_eq!(s.association_precision, Some(1.0));
+            assert_eq!(s.association_recall, Some(1.0));
+            assert_eq!(s.mean_pose_nees, Some(0.0));
+        }
+    }
 }

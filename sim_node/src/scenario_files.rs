@@ -110,21 +110,25 @@ fn expected_scenarios_exist() {
 fn filter_sections_are_well_formed() {
     for (stem, s) in load_all() {
         let f = &s.filter;
-        let keys: BTreeSet<&str> = f.keys().map(|k| k.as_str().unwrap()).collect();
-        assert_eq!(
-            keys,
-            [
-                "motion_model",
-                "motion_noise_std",
-                "observation_noise_std",
-                "initial_pose_std",
-                "association",
-                "mahalanobis_threshold"
-            ]
-            .into_iter()
-            .collect(),
-            "{stem}: filter keys"
-        );
+        // The six keys every scenario spells out, plus the filter crate's optional ones.
+        let required = [
+            "motion_model",
+            "motion_noise_std",
+            "observation_noise_std",
+            "initial_pose_std",
+            "association",
+            "mahalanobis_threshold",
+        ];
+        let optional = ["sensor_mount", "mode"];
+        for k in f.keys().map(|k| k.as_str().unwrap()) {
+            assert!(
+                required.contains(&k) || optional.contains(&k),
+                "{stem}: unknown filter key `{k}`"
+            );
+        }
+        for k in required {
+            assert!(f.contains_key(k), "{stem}: filter.{k} missing");
+        }
         let model = get(f, "motion_model").as_str().unwrap();
         assert!(["velocity", "odometry"].contains(&model), "{stem}");
         let assoc = get(f, "association").as_str().unwrap();
