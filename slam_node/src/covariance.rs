@@ -1,33 +1,48 @@
 //! Storage for the joint covariance `P`, which dominates the filter's memory and time.
 //!
-//! `P` lives in the top-left `dim × dim` block of a column-major buffer whose side
-//! (`capacity`) grows geometrically, so adding a landmark does not copy `P` each time.
-//! Updates write the upper triangle and mirror it, so `P` is symmetric to the bit.
+//! - Only the upper triangle (`i ≤ j`) is stored and maintained, so `P` is symmetric by
+//!   construction and an update writes half the matrix, with no transposed copy.
+//! - `P` lives in the top-left `dim × dim` block of a column-major buffer whose side
+//!   (`capacity`) grows geometrically, so adding a landmark does not copy `P` each time.
+//! - Prediction is deferred for the robot–map cross-covariances. Every motion Jacobian has
+//!   the form `F = [[1, 0, a], [0, 1, b], [0, 0, 1]]`, and products of such matrices keep
+//!   it (`a` and `b` add up), so the true cross block is `P_rm = F_acc P_rm(stored)` with
+//!   `F_acc` held as two numbers. A prediction is then O(1); the O(n) product is applied
+//!   when something next writes `P`, and readers apply it on the fly.
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+use nalgebra::{DMatrix, Matrix3};
 
 /// Column block width of the triangular update: big enough for matrixmultiply to reach its
-/// peak, small enough that the wasted lower part of each diagonal block stays negligible.
+/// peak, small enough that the lower part computed inside diagonal blocks stays negligible.
 const UPDATE_BLOCK: usize = 256;
-/// Tile side of the blocked mirror (a 32×32 f64 tile is 8 KiB: two fit in L1).
-const MIRROR_TILE: usize = 32;
 
 /// The joint covariance with spare capacity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointCovariance {
+    /// Column-major; only entries `(i, j)` with `i ≤ j < dim` are meaningful.
     data: DMatrix<f64>,
     dim: usize,
+    /// `(a, b)` of the accumulated motion Jacobian not yet applied to the cross block.
+    pending_shear: (f64, f64),
 }
 
 impl JointCovariance {
-    /// A covariance of `initial.nrows()` dimensions, with room for `capacity` before growing.
+    /// A covariance equal to the symmetric `initial`, with room for `capacity` dimensions.
     pub fn new(initial: &DMatrix<f64>, capacity: usize) -> Self {
         let dim = initial.nrows();
         assert_eq!(dim, initial.ncols(), "covariance must be square");
         let cap = capacity.max(dim).max(1);
         let mut data = DMatrix::zeros(cap, cap);
-        data.view_mut((0, 0), (dim, dim)).copy_from(initial);
-        Self { data, dim }
+        for j in 0..dim {
+            for i in 0..=j {
+                data[(i, j)] = 0.5 * (initial[(i, j)] + initial[(j, i)]);
+            }
+        }
+        Self {
+            data,
+            dim,
+            pending_shear: (0.0, 0.0),
+        }
     }
 
     /// Current dimension `n` of the state.
@@ -40,40 +55,97 @@ impl JointCovariance {
         self.data.nrows()
     }
 
-    /// The active `n × n` matrix.
-    pub fn view(&self) -> DMatrixView<'_, f64> {
-        self.data.view((0, 0), (self.dim, self.dim))
-    }
-
-    /// Mutable access to the active matrix. Callers must keep it symmetric.
-    pub fn view_mut(&mut self) -> DMatrixViewMut<'_, f64> {
-        self.data.view_mut((0, 0), (self.dim, self.dim))
-    }
-
-    /// Element `(i, j)`.
+    /// Element `(i, j)` of the true `P` (deferred prediction included).
     pub fn get(&self, i: usize, j: usize) -> f64 {
         debug_assert!(i < self.dim && j < self.dim);
-        self.data[(i, j)]
+        let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
+        let raw = self.data[(lo, hi)];
+        if hi < 3 || lo > 1 {
+            return raw;
+        }
+        let (a, b) = self.pending_shear;
+        let shear = if lo == 0 { a } else { b };
+        raw + shear * self.data[(2, hi)]
     }
 
-    /// Copies the active matrix out (tests, messages).
+    /// Copies the true `P` out as a full symmetric matrix (messages, tests): O(n²).
     pub fn to_matrix(&self) -> DMatrix<f64> {
-        self.view().into_owned()
+        let mut out = DMatrix::zeros(self.dim, self.dim);
+        for j in 0..self.dim {
+            for i in 0..=j {
+                let v = self.get(i, j);
+                out[(i, j)] = v;
+                out[(j, i)] = v;
+            }
+        }
+        out
     }
 
-    /// Columns `cols` of `P`, as an `n × cols.len()` matrix (each column is contiguous).
+    /// Columns `cols` of `P`, as an `n × cols.len()` matrix: O(n) per column.
     pub fn gather_columns(&self, cols: &[usize]) -> DMatrix<f64> {
-        let mut out = DMatrix::zeros(self.dim, cols.len());
+        let n = self.dim;
+        let mut out = DMatrix::zeros(n, cols.len());
         for (k, &c) in cols.iter().enumerate() {
-            out.column_mut(k)
-                .copy_from(&self.data.view((0, c), (self.dim, 1)));
+            // Rows 0..=c are stored contiguously in column c; rows below come from row c.
+            out.view_mut((0, k), (c + 1, 1))
+                .copy_from(&self.data.view((0, c), (c + 1, 1)));
+            for i in c + 1..n {
+                out[(i, k)] = self.data[(c, i)];
+            }
+            // Entries touched by the deferred prediction.
+            let (a, b) = self.pending_shear;
+            if c >= 3 {
+                out[(0, k)] += a * self.data[(2, c)];
+                out[(1, k)] += b * self.data[(2, c)];
+            } else if c < 2 {
+                let shear = if c == 0 { a } else { b };
+                for i in 3..n {
+                    out[(i, k)] += shear * self.data[(2, i)];
+                }
+            }
         }
         out
     }
 
     /// The sub-matrix `P[idx, idx]`.
     pub fn gather_block(&self, idx: &[usize]) -> DMatrix<f64> {
-        DMatrix::from_fn(idx.len(), idx.len(), |a, b| self.data[(idx[a], idx[b])])
+        DMatrix::from_fn(idx.len(), idx.len(), |a, b| self.get(idx[a], idx[b]))
+    }
+
+    /// Robot block of a prediction: `P_rr ← F P_rr Fᵀ + Q`, and `P_rm ← F P_rm` deferred.
+    /// `f` must have the shear form of a planar motion Jacobian (checked in debug builds).
+    pub fn apply_robot_motion(&mut self, f: &Matrix3<f64>, q: &Matrix3<f64>) {
+        debug_assert!(
+            f[(0, 0)] == 1.0 && f[(1, 1)] == 1.0 && f[(2, 2)] == 1.0,
+            "motion Jacobian must have a unit diagonal"
+        );
+        debug_assert!(
+            f[(0, 1)] == 0.0 && f[(1, 0)] == 0.0 && f[(2, 0)] == 0.0 && f[(2, 1)] == 0.0,
+            "motion Jacobian must be a shear in the heading column"
+        );
+        let prr = Matrix3::from_fn(|i, j| self.get(i, j));
+        let new = f * prr * f.transpose() + q;
+        for j in 0..3 {
+            for i in 0..=j {
+                self.data[(i, j)] = 0.5 * (new[(i, j)] + new[(j, i)]);
+            }
+        }
+        self.pending_shear.0 += f[(0, 2)];
+        self.pending_shear.1 += f[(1, 2)];
+    }
+
+    /// Applies the deferred prediction to the stored cross block: O(n).
+    pub fn settle(&mut self) {
+        let (a, b) = self.pending_shear;
+        if a == 0.0 && b == 0.0 {
+            return;
+        }
+        for j in 3..self.dim {
+            let r2 = self.data[(2, j)];
+            self.data[(0, j)] += a * r2;
+            self.data[(1, j)] += b * r2;
+        }
+        self.pending_shear = (0.0, 0.0);
     }
 
     fn ensure_capacity(&mut self, needed: usize) {
@@ -84,23 +156,26 @@ impl JointCovariance {
         let new_cap = needed.max(cap * 2);
         let mut data = DMatrix::zeros(new_cap, new_cap);
         data.view_mut((0, 0), (self.dim, self.dim))
-            .copy_from(&self.view());
+            .copy_from(&self.data.view((0, 0), (self.dim, self.dim)));
         self.data = data;
     }
 
     /// Appends `k` state dimensions: `cross` is `k × n` (their covariance with the existing
-    /// state) and `block` is their own `k × k` covariance.
+    /// state) and `block` is their own `k × k` covariance. O(n·k) unless the buffer grows.
     pub fn push(&mut self, cross: &DMatrix<f64>, block: &DMatrix<f64>) {
         let (n, k) = (self.dim, block.nrows());
         assert_eq!(cross.shape(), (k, n), "cross-covariance shape");
         assert_eq!(block.shape(), (k, k), "block shape");
+        self.settle();
         self.ensure_capacity(n + k);
-        self.data.view_mut((n, 0), (k, n)).copy_from(cross);
-        self.data
-            .view_mut((0, n), (n, k))
-            .copy_from(&cross.transpose());
-        let sym = (block + block.transpose()) * 0.5;
-        self.data.view_mut((n, n), (k, k)).copy_from(&sym);
+        for t in 0..k {
+            for i in 0..n {
+                self.data[(i, n + t)] = cross[(t, i)];
+            }
+            for s in 0..=t {
+                self.data[(n + s, n + t)] = 0.5 * (block[(s, t)] + block[(t, s)]);
+            }
+        }
         self.dim = n + k;
     }
 
@@ -108,31 +183,27 @@ impl JointCovariance {
     /// in place: O(n²) moves, no reallocation.
     pub fn remove(&mut self, offset: usize, k: usize) {
         assert!(offset + k <= self.dim, "removal out of range");
+        self.settle();
         let new_dim = self.dim - k;
         let src = |i: usize| if i < offset { i } else { i + k };
         // Destinations never run ahead of their sources in either index, so ascending order
-        // reads every source before it is overwritten.
+        // reads every source before it is overwritten; i ≤ j keeps src(i) ≤ src(j).
         for j in offset..new_dim {
-            for i in 0..new_dim {
+            for i in 0..=j {
                 self.data[(i, j)] = self.data[(src(i), src(j))];
-            }
-        }
-        for j in 0..offset {
-            for i in offset..new_dim {
-                self.data[(i, j)] = self.data[(i + k, j)];
             }
         }
         self.dim = new_dim;
     }
 
-    /// `P += A Cᵀ` for an update whose result is symmetric by construction (`A Cᵀ` is
-    /// symmetric up to rounding). Only the upper triangle is computed, one gemm per column
-    /// block, then mirrored: half the flops of a full product and an exactly symmetric `P`.
+    /// `P += A Cᵀ` for an update whose result is symmetric (`A Cᵀ` symmetric). Only the
+    /// upper triangle is computed, one gemm per column block.
     pub fn add_symmetric_product(&mut self, a: &DMatrix<f64>, c_t: &DMatrix<f64>) {
         let n = self.dim;
         assert_eq!(a.nrows(), n, "A must have n rows");
         assert_eq!(c_t.ncols(), n, "Cᵀ must have n columns");
         assert_eq!(a.ncols(), c_t.nrows(), "inner dimensions");
+        self.settle();
         let mut j0 = 0;
         while j0 < n {
             let w = UPDATE_BLOCK.min(n - j0);
@@ -146,40 +217,11 @@ impl JointCovariance {
             );
             j0 += w;
         }
-        self.mirror_upper();
     }
 
-    /// Copies the upper triangle onto the lower one, tile by tile.
-    pub fn mirror_upper(&mut self) {
-        let n = self.dim;
-        let t = MIRROR_TILE;
-        let mut jb = 0;
-        while jb < n {
-            let je = (jb + t).min(n);
-            let mut ib = jb;
-            while ib < n {
-                let ie = (ib + t).min(n);
-                for j in jb..je {
-                    for i in ib.max(j + 1)..ie {
-                        self.data[(i, j)] = self.data[(j, i)];
-                    }
-                }
-                ib = ie;
-            }
-            jb = je;
-        }
-    }
-
-    /// Largest `|P_ij − P_ji|`; zero when the storage invariants hold.
-    pub fn asymmetry(&self) -> f64 {
-        let v = self.view();
-        let mut worst: f64 = 0.0;
-        for j in 0..self.dim {
-            for i in 0..j {
-                worst = worst.max((v[(i, j)] - v[(j, i)]).abs());
-            }
-        }
-        worst
+    /// Largest diagonal entry (scale for rounding thresholds).
+    pub fn max_diagonal(&self) -> f64 {
+        (0..self.dim).map(|i| self.get(i, i)).fold(0.0, f64::max)
     }
 }
 
@@ -217,7 +259,7 @@ mod tests {
             full = grown;
             caps.push(p.capacity());
         }
-        assert_eq!(p.to_matrix(), full);
+        assert!((p.to_matrix() - full).abs().max() < 1e-15);
         caps.dedup();
         // 4 → 8 → 16 → 32 → 64: a handful of reallocations for 20 landmarks.
         assert!(caps.len() <= 5, "{caps:?}");
@@ -230,15 +272,42 @@ mod tests {
         p.remove(3, 2);
         let keep: Vec<usize> = (0..9).filter(|i| !(3..5).contains(i)).collect();
         let expected = DMatrix::from_fn(7, 7, |i, j| p0[(keep[i], keep[j])]);
-        assert_eq!(p.to_matrix(), expected);
+        assert!((p.to_matrix() - expected).abs().max() < 1e-15);
         p.remove(5, 2);
         let keep2: Vec<usize> = [0, 1, 2, 5, 6].to_vec();
         let expected = DMatrix::from_fn(5, 5, |i, j| p0[(keep2[i], keep2[j])]);
-        assert_eq!(p.to_matrix(), expected);
+        assert!((p.to_matrix() - expected).abs().max() < 1e-15);
     }
 
     #[test]
-    fn symmetric_product_matches_dense_and_is_exactly_symmetric() {
+    fn deferred_prediction_equals_immediate_product() {
+        let p0 = spd(11, 4);
+        let mut p = JointCovariance::new(&p0, 11);
+        let q = Matrix3::from_diagonal(&nalgebra::Vector3::new(0.01, 0.02, 0.003));
+        let mut dense = p0.clone();
+        for (a, b) in [(0.3, -0.1), (-0.05, 0.2), (0.7, 0.4)] {
+            let f = Matrix3::new(1.0, 0.0, a, 0.0, 1.0, b, 0.0, 0.0, 1.0);
+            p.apply_robot_motion(&f, &q);
+            let mut full_f = DMatrix::identity(11, 11);
+            full_f.view_mut((0, 0), (3, 3)).copy_from(&f);
+            let mut full_q = DMatrix::zeros(11, 11);
+            full_q.view_mut((0, 0), (3, 3)).copy_from(&q);
+            dense = &full_f * &dense * full_f.transpose() + full_q;
+        }
+        assert!((p.to_matrix() - &dense).abs().max() < 1e-12);
+        let cols = [0, 4, 2, 1, 10];
+        assert!(
+            (p.gather_columns(&cols) - dense.select_columns(&cols))
+                .abs()
+                .max()
+                < 1e-12
+        );
+        p.settle();
+        assert!((p.to_matrix() - &dense).abs().max() < 1e-12);
+    }
+
+    #[test]
+    fn symmetric_product_matches_dense() {
         for n in [7, 300, 530] {
             let p0 = spd(n, 3);
             let b = DMatrix::from_fn(n, 4, |i, j| ((i * 7 + j * 3) % 11) as f64 * 0.01);
@@ -249,7 +318,6 @@ mod tests {
             p.add_symmetric_product(&b, &c_t);
             let dense = &p0 + &b * &c_t;
             assert!((p.to_matrix() - dense).abs().max() < 1e-12);
-            assert_eq!(p.asymmetry(), 0.0);
         }
     }
 }

@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Cholesky, DMatrix, DMatrixView, DVector, Matrix2, Matrix3, Vector2, Vector3};
+use nalgebra::{Cholesky, DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::angle::wrap_angle;
 use crate::association::{self, Candidate, Decision};
@@ -250,12 +250,17 @@ impl EkfSlam {
         &self.mean
     }
 
-    /// The joint covariance.
-    pub fn covariance(&self) -> DMatrixView<'_, f64> {
-        self.cov.view()
+    /// The joint covariance as a full symmetric copy: O(n²), for messages and tests.
+    pub fn covariance_matrix(&self) -> DMatrix<f64> {
+        self.cov.to_matrix()
     }
 
-    /// The covariance storage (capacity, symmetry checks).
+    /// Element `(i, j)` of the joint covariance.
+    pub fn covariance_at(&self, i: usize, j: usize) -> f64 {
+        self.cov.get(i, j)
+    }
+
+    /// The covariance storage (capacity, element access without copies).
     pub fn covariance_storage(&self) -> &JointCovariance {
         &self.cov
     }
@@ -297,27 +302,12 @@ impl EkfSlam {
     }
 
     /// Prediction: `x_r ← f(x_r, u)`, `P_rr ← F P_rr Fᵀ + G Q Gᵀ`, `P_rm ← F P_rm`.
-    /// Landmark rows are untouched, so the cost is O(n).
+    /// Landmark rows are untouched and the cross block is deferred (see
+    /// [`JointCovariance`]), so a prediction costs O(1).
     pub fn predict(&mut self, input: &MotionInput) -> Result<(), FilterError> {
         input.validate().map_err(FilterError::InvalidInput)?;
         let step = propagate(&self.pose_vec(), input, &self.config.motion_noise());
-        let n = self.cov.dim();
-        let f = step.f;
-        let mut p = self.cov.view_mut();
-        let prr = Matrix3::from_fn(|i, j| p[(i, j)]);
-        let new_rr = f * prr * f.transpose() + step.q_pose;
-        for j in 0..3 {
-            for i in 0..3 {
-                p[(i, j)] = 0.5 * (new_rr[(i, j)] + new_rr[(j, i)]);
-            }
-        }
-        for j in 3..n {
-            let col = f * Vector3::new(p[(0, j)], p[(1, j)], p[(2, j)]);
-            for i in 0..3 {
-                p[(i, j)] = col[i];
-                p[(j, i)] = col[i];
-            }
-        }
+        self.cov.apply_robot_motion(&step.f, &step.q_pose);
         self.mean[0] = step.pose[0];
         self.mean[1] = step.pose[1];
         self.mean[2] = step.pose[2];
@@ -587,15 +577,18 @@ impl EkfSlam {
     /// With the compact `H_c` over the touched columns `c` (robot + observed landmarks):
     /// ```text
     /// B = P Hᵀ = P[:, c] H_cᵀ            (n × m)
-    /// S = H P Hᵀ + R = H_c B[c, :] + R    (m × m)
-    /// K = B S⁻¹                           (n × m)
-    /// x ← x + K ν
-    /// P ← (I − KH) P (I − KH)ᵀ + K R Kᵀ   (Joseph form)
-    ///   = P − K Bᵀ − B Kᵀ + K S Kᵀ        (expanded; equal for any K)
-    ///   = P + [K, −B] [K S − B, K]ᵀ
+    /// S = H P Hᵀ + R = H_c B[c, :] + R = L Lᵀ
+    /// V = B L⁻ᵀ,  K = V L⁻¹ = B S⁻¹,  x ← x + K ν = x + V (L⁻¹ ν)
+    /// Joseph:  P ← (I − KH) P (I − KH)ᵀ + K R Kᵀ
+    ///            = P − K Bᵀ − B Kᵀ + K S Kᵀ
+    ///            = P − B S⁻¹ Bᵀ + D S⁻¹ Dᵀ,   D = K S − B = V Lᵀ − B
+    ///            = P − V Vᵀ + E Eᵀ,           E = D L⁻ᵀ
     /// ```
+    /// The last line is the Joseph form exactly, for whatever gain was computed: `E Eᵀ` is
+    /// the PSD price of the gain's error. Our `K` comes from the same factor, so `E` is
+    /// rounding-sized; it is applied whenever it reaches P's own rounding level.
+    /// Each term is a rank-m symmetric update computed on the upper triangle only.
     pub(crate) fn joint_update(&mut self, blocks: &[RowBlock]) -> Result<f64, FilterError> {
-        let n = self.cov.dim();
         let mut cols: Vec<usize> = vec![0, 1, 2];
         let mut col_of: HashMap<usize, usize> = HashMap::new();
         let m: usize = blocks.iter().map(|b| b.innovation.len()).sum();
@@ -630,24 +623,36 @@ impl EkfSlam {
         let b_c = DMatrix::from_fn(cols.len(), m, |i, j| b[(cols[i], j)]);
         let mut s = &h_c * b_c + &r;
         s = (&s + s.transpose()) * 0.5;
-        let chol = Cholesky::new(s.clone()).ok_or_else(|| {
+        let chol = Cholesky::new(s).ok_or_else(|| {
             FilterError::Numerical("innovation covariance S is not positive definite".into())
         })?;
-        let k_t = chol.solve(&b.transpose()); // m × n = S⁻¹ Bᵀ = Kᵀ
-        let nis = nu.dot(&chol.solve(&nu));
-        let dx = k_t.tr_mul(&nu); // K ν
-        if !(dx.iter().all(|v| v.is_finite()) && nis.is_finite()) {
+        let l = chol.l();
+        let b_t = b.transpose();
+        let v_t = l
+            .solve_lower_triangular(&b_t)
+            .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?; // m × n
+        let w = l
+            .solve_lower_triangular(&nu)
+            .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?; // L⁻¹ ν
+        let nis = w.norm_squared();
+        let dx = v_t.tr_mul(&w); // K ν = V L⁻¹ ν
+        if !(dx.iter().all(|v| v.is_finite())
+            && nis.is_finite()
+            && v_t.iter().all(|v| v.is_finite()))
+        {
             return Err(FilterError::Numerical("non-finite gain".into()));
         }
-        let k = k_t.transpose();
-        let mut a = DMatrix::zeros(n, 2 * m);
-        a.view_mut((0, 0), (n, m)).copy_from(&k);
-        a.view_mut((0, m), (n, m)).copy_from(&(-&b));
-        let mut c_t = DMatrix::zeros(2 * m, n);
-        c_t.view_mut((0, 0), (m, n))
-            .copy_from(&(&s * &k_t - b.transpose()));
-        c_t.view_mut((m, 0), (m, n)).copy_from(&k_t);
-        self.cov.add_symmetric_product(&a, &c_t);
+        // Gain error of the computed K: Dᵀ = L Vᵀ − Bᵀ, Eᵀ = L⁻¹ Dᵀ.
+        let d_t = &l * &v_t - &b_t;
+        let e_t = l
+            .solve_lower_triangular(&d_t)
+            .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?;
+        let v = v_t.transpose();
+        self.cov.add_symmetric_product(&(-&v), &v_t);
+        let rounding = f64::EPSILON * self.cov.max_diagonal();
+        if e_t.norm_squared() > rounding {
+            self.cov.add_symmetric_product(&e_t.transpose(), &e_t);
+        }
         for (x, d) in self.mean.iter_mut().zip(dx.iter()) {
             *x += d;
         }

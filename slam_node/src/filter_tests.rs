@@ -110,7 +110,7 @@ fn exercised_filter(seed: u64) -> EkfSlam {
 fn dense_update(f: &EkfSlam, observations: &[Observation]) -> (DVector<f64>, DMatrix<f64>) {
     let n = f.mean().len();
     let x = DVector::from_column_slice(f.mean());
-    let p = f.covariance().into_owned();
+    let p = f.covariance_matrix();
     let m = 2 * observations.len();
     let mut h = DMatrix::zeros(m, n);
     let mut nu = DVector::zeros(m);
@@ -154,14 +154,13 @@ fn batched_sparse_update_equals_dense_joseph() {
     f.update(&scan).unwrap();
     let x = DVector::from_column_slice(f.mean());
     assert!((x - x_ref).abs().max() < 1e-10);
-    assert!((f.covariance().into_owned() - p_ref).abs().max() < 1e-10);
-    assert_eq!(f.covariance_storage().asymmetry(), 0.0);
+    assert!((f.covariance_matrix() - p_ref).abs().max() < 1e-10);
 }
 
 #[test]
 fn initialization_cross_covariance_is_the_linearised_formula() {
     let mut f = exercised_filter(5);
-    let p_before = f.covariance().into_owned();
+    let p_before = f.covariance_matrix();
     let pose = Vector3::new(f.mean()[0], f.mean()[1], f.mean()[2]);
     let (r, b) = (3.3, -0.7);
     f.update(&[obs(r, b, 42)]).unwrap();
@@ -175,7 +174,7 @@ fn initialization_cross_covariance_is_the_linearised_formula() {
     jz.view_mut((n, 0), (2, 2)).copy_from(&inv.g_measurement);
     let rz = DMatrix::from_diagonal(&DVector::from_vec(vec![0.1f64.powi(2), 0.02f64.powi(2)]));
     let expected = &jx * &p_before * jx.transpose() + &jz * rz * jz.transpose();
-    assert!((f.covariance().into_owned() - expected).abs().max() < 1e-12);
+    assert!((f.covariance_matrix() - expected).abs().max() < 1e-12);
     let l = f.landmark(42).unwrap();
     assert!((l.x_m - inv.landmark.x).abs() < 1e-12);
 }
@@ -246,9 +245,8 @@ fn covariance_stays_symmetric_and_psd_over_thousands_of_steps() {
                 .collect();
             f.update(&scan).unwrap();
         }
-        assert_eq!(f.covariance_storage().asymmetry(), 0.0);
     }
-    let p = f.covariance().into_owned();
+    let p = f.covariance_matrix();
     let scale = p.diagonal().max();
     assert!(
         min_eigenvalue(&p) > -1e-12 * scale,
@@ -263,7 +261,7 @@ fn covariance_stays_symmetric_and_psd_over_thousands_of_steps() {
 fn bad_observations_are_rejected_and_leave_the_state_untouched() {
     let mut f = exercised_filter(13);
     let mean = f.mean().to_vec();
-    let p = f.covariance().into_owned();
+    let p = f.covariance_matrix();
     let bad = [
         obs(f64::NAN, 0.0, 0),
         obs(2.0, f64::INFINITY, 1),
@@ -299,7 +297,7 @@ fn bad_observations_are_rejected_and_leave_the_state_untouched() {
         ]
     );
     assert_eq!(f.mean(), &mean[..]);
-    assert_eq!(f.covariance().into_owned(), p);
+    assert_eq!(f.covariance_matrix(), p);
     assert!(f
         .predict(&MotionInput::Odometry {
             ds_m: f64::NAN,
@@ -383,5 +381,5 @@ fn runs_are_deterministic() {
     let a = exercised_filter(21);
     let b = exercised_filter(21);
     assert_eq!(a.mean(), b.mean());
-    assert_eq!(a.covariance().into_owned(), b.covariance().into_owned());
+    assert_eq!(a.covariance_matrix(), b.covariance_matrix());
 }

@@ -11,6 +11,7 @@ pub mod filter;
 pub mod initialization;
 pub mod motion_model;
 pub mod observation_model;
+pub mod workload;
 
 pub use config::FilterConfig;
 pub use filter::{EkfSlam, Observation, ObservationOutcome, ScanReport};
