@@ -103,7 +103,9 @@ impl RosClock {
         }
         let mut rx = self.sim.subscribe();
         let first = tokio::time::timeout(timeout, async {
-            rx.wait_for(Option::is_some).await.map(|t| t.unwrap_or(Time::ZERO))
+            rx.wait_for(Option::is_some)
+                .await
+                .map(|t| t.unwrap_or(Time::ZERO))
         })
         .await;
         match first {
@@ -130,7 +132,11 @@ impl ClockPublisher {
     /// Creates the `/clock` publisher on `node`.
     pub fn new(node: &mut Node) -> Result<ClockPublisher, RuntimeError> {
         Ok(ClockPublisher {
-            publisher: pubsub::create_publisher_absolute::<Clock>(node, CLOCK_TOPIC, &qos::clock())?,
+            publisher: pubsub::create_publisher_absolute::<Clock>(
+                node,
+                CLOCK_TOPIC,
+                &qos::clock(),
+            )?,
         })
     }
 
@@ -160,7 +166,9 @@ pub async fn follow_clock(subscription: Subscription<Clock>, clock: RosClock) {
         match sample {
             Ok((msg, _info)) => clock.set_sim_time(msg.clock),
             Err(e) => {
-                warnings.warn("clock-read", || format!("reading {CLOCK_TOPIC} failed: {e}"));
+                warnings.warn("clock-read", || {
+                    format!("reading {CLOCK_TOPIC} failed: {e}")
+                });
             }
         }
     }
@@ -177,7 +185,10 @@ pub fn spawn_clock_follower(
         return Ok(None);
     }
     let subscription = subscribe_clock(node)?;
-    Ok(Some(tokio::spawn(follow_clock(subscription, clock.clone()))))
+    Ok(Some(tokio::spawn(follow_clock(
+        subscription,
+        clock.clone(),
+    ))))
 }
 
 #[cfg(test)]
@@ -198,21 +209,44 @@ mod tests {
         let c = RosClock::simulated();
         assert_eq!(c.now(), Time::ZERO);
         let clone = c.clone();
-        clone.set_sim_time(Time { sec: 12, nanosec: 5 });
-        assert_eq!(c.now(), Time { sec: 12, nanosec: 5 });
-        assert_eq!(c.last_sim_time(), Some(Time { sec: 12, nanosec: 5 }));
+        clone.set_sim_time(Time {
+            sec: 12,
+            nanosec: 5,
+        });
+        assert_eq!(
+            c.now(),
+            Time {
+                sec: 12,
+                nanosec: 5
+            }
+        );
+        assert_eq!(
+            c.last_sim_time(),
+            Some(Time {
+                sec: 12,
+                nanosec: 5
+            })
+        );
     }
 
     #[test]
     fn from_params_takes_use_sim_time() {
         let mut p = Params::new();
-        p.set("use_sim_time", true.into(), super::super::params::ParamOrigin::CommandLine)
-            .unwrap();
+        p.set(
+            "use_sim_time",
+            true.into(),
+            super::super::params::ParamOrigin::CommandLine,
+        )
+        .unwrap();
         assert!(RosClock::from_params(&mut p).unwrap().uses_sim_time());
         assert!(p.get("use_sim_time").is_none());
         assert!(!RosClock::from_params(&mut p).unwrap().uses_sim_time());
-        p.set("use_sim_time", "yes please".into(), super::super::params::ParamOrigin::CommandLine)
-            .unwrap();
+        p.set(
+            "use_sim_time",
+            "yes please".into(),
+            super::super::params::ParamOrigin::CommandLine,
+        )
+        .unwrap();
         let e = RosClock::from_params(&mut p).unwrap_err().to_string();
         assert!(e.contains("use_sim_time"), "{e}");
     }
@@ -220,7 +254,10 @@ mod tests {
     #[tokio::test]
     async fn waiting_for_sim_time() {
         let c = RosClock::simulated();
-        let e = c.wait_for_sim_time(Duration::from_millis(20)).await.unwrap_err();
+        let e = c
+            .wait_for_sim_time(Duration::from_millis(20))
+            .await
+            .unwrap_err();
         assert!(matches!(e, RuntimeError::Timeout { .. }));
         let feeder = c.clone();
         let task = tokio::spawn(async move {
@@ -231,10 +268,18 @@ mod tests {
         });
         let first = c.wait_for_sim_time(Duration::from_secs(5)).await.unwrap();
         assert!(first.sec >= 1);
-        tokio::time::timeout(Duration::from_secs(5), c.wait_until(Time { sec: 3, nanosec: 0 }))
-            .await
-            .unwrap();
+        tokio::time::timeout(
+            Duration::from_secs(5),
+            c.wait_until(Time { sec: 3, nanosec: 0 }),
+        )
+        .await
+        .unwrap();
         task.await.unwrap();
-        RosClock::system().wait_until(Time { sec: i32::MAX, nanosec: 0 }).await;
+        RosClock::system()
+            .wait_until(Time {
+                sec: i32::MAX,
+                nanosec: 0,
+            })
+            .await;
     }
 }

@@ -203,17 +203,25 @@ mod tests {
     #[test]
     fn discovery_ranges() {
         assert_eq!(parse_discovery_range(None).unwrap(), DiscoveryRange::Subnet);
-        assert_eq!(parse_discovery_range(Some("")).unwrap(), DiscoveryRange::Subnet);
+        assert_eq!(
+            parse_discovery_range(Some("")).unwrap(),
+            DiscoveryRange::Subnet
+        );
         assert_eq!(
             parse_discovery_range(Some("LOCALHOST")).unwrap(),
             DiscoveryRange::Localhost
         );
-        assert_eq!(parse_discovery_range(Some("OFF")).unwrap(), DiscoveryRange::Off);
+        assert_eq!(
+            parse_discovery_range(Some("OFF")).unwrap(),
+            DiscoveryRange::Off
+        );
         assert_eq!(
             parse_discovery_range(Some("SYSTEM_DEFAULT")).unwrap(),
             DiscoveryRange::SystemDefault
         );
-        let e = parse_discovery_range(Some("localhost")).unwrap_err().to_string();
+        let e = parse_discovery_range(Some("localhost"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`localhost`") && e.contains("LOCALHOST"), "{e}");
         assert!(DiscoveryRange::Off.is_localhost_only());
         assert!(!DiscoveryRange::SystemDefault.is_localhost_only());

@@ -16,7 +16,9 @@ use ros2_client::{NodeName, NodeOptions};
 use serde::{Deserialize, Serialize};
 
 use super::clock::{spawn_clock_follower, ClockPublisher, RosClock};
-use super::pubsub::{create_publisher, create_subscription, wait_for_publisher, wait_for_subscriber};
+use super::pubsub::{
+    create_publisher, create_subscription, wait_for_publisher, wait_for_subscriber,
+};
 use super::shutdown::close_node;
 use super::{make_context, qos, ContextSettings, RosArgs};
 use crate::builtin_interfaces::Time;
@@ -84,9 +86,13 @@ async fn same_domain_contexts_round_trip() {
         create_publisher::<StdString>(&mut talker, &args, "chatter", &qos::sensor_reliable(50))
             .unwrap();
     assert_eq!(topic, "/test/chat");
-    let (subscription, sub_topic) =
-        create_subscription::<StdString>(&mut listener, &args, "chatter", &qos::sensor_reliable(50))
-            .unwrap();
+    let (subscription, sub_topic) = create_subscription::<StdString>(
+        &mut listener,
+        &args,
+        "chatter",
+        &qos::sensor_reliable(50),
+    )
+    .unwrap();
     assert_eq!(sub_topic, topic);
 
     wait_for_subscriber(&talker, &publisher, &topic, WAIT)

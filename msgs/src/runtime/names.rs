@@ -101,7 +101,11 @@ pub fn validate_absolute_name(name: &str) -> Result<(), NameError> {
         ));
     };
     if rest.is_empty() {
-        return Err(NameError::new("topic name", name, "`/` alone is not a name"));
+        return Err(NameError::new(
+            "topic name",
+            name,
+            "`/` alone is not a name",
+        ));
     }
     for token in rest.split('/') {
         check_token(token).map_err(|r| NameError::new("topic name", name, r))?;
@@ -134,13 +138,13 @@ fn substitute(name: &str, node_name: &str, namespace: &str) -> Result<String, Na
         match &after[..close] {
             "node" => out.push_str(node_name),
             "ns" | "namespace" => out.push_str(namespace),
-            other => {
-                return Err(NameError::new(
-                    "topic name",
-                    name,
-                    format!("unknown substitution `{{{other}}}` (known: {{node}}, {{ns}}, {{namespace}})"),
-                ))
-            }
+            other => return Err(NameError::new(
+                "topic name",
+                name,
+                format!(
+                    "unknown substitution `{{{other}}}` (known: {{node}}, {{ns}}, {{namespace}})"
+                ),
+            )),
         }
         rest = &after[close + 1..];
     }
@@ -173,7 +177,10 @@ pub fn expand_topic_name(
         if after_tilde.is_empty() {
             private
         } else if after_tilde.starts_with('/') {
-            format!("{private}{}", substitute(after_tilde, node_name, namespace)?)
+            format!(
+                "{private}{}",
+                substitute(after_tilde, node_name, namespace)?
+            )
         } else {
             return Err(NameError::new(
                 "topic name",

@@ -135,7 +135,10 @@ pub enum ParamError {
     #[error("cannot turn the node defaults into parameters: {0}")]
     Defaults(String),
     /// A parameter the config does not know (`deny_unknown_fields`).
-    #[error("unknown parameter `{key}` (set in {}): {message}", origins_text(origins))]
+    #[error(
+        "unknown parameter `{key}` (set in {}): {message}",
+        origins_text(origins)
+    )]
     Unknown {
         /// Full dotted key.
         key: String,
@@ -279,7 +282,12 @@ impl Params {
         }
     }
 
-    fn insert_leaf(&mut self, key: &str, value: Value, origin: ParamOrigin) -> Result<(), ParamError> {
+    fn insert_leaf(
+        &mut self,
+        key: &str,
+        value: Value,
+        origin: ParamOrigin,
+    ) -> Result<(), ParamError> {
         check_param_name(key).map_err(|reason| ParamError::BadName {
             origin: origin.clone(),
             reason,
@@ -620,11 +628,15 @@ pub fn to_parameter_value(v: &Value) -> Option<ros2_client::ParameterValue> {
         Value::String(s) => P::String(s.clone()),
         Value::Sequence(items) if items.is_empty() => P::StringArray(Vec::new()),
         Value::Sequence(items) => match &items[0] {
-            Value::Bool(_) => P::BooleanArray(items.iter().map(Value::as_bool).collect::<Option<_>>()?),
+            Value::Bool(_) => {
+                P::BooleanArray(items.iter().map(Value::as_bool).collect::<Option<_>>()?)
+            }
             Value::Number(n) if n.is_i64() || n.is_u64() => {
                 P::IntegerArray(items.iter().map(Value::as_i64).collect::<Option<_>>()?)
             }
-            Value::Number(_) => P::DoubleArray(items.iter().map(Value::as_f64).collect::<Option<_>>()?),
+            Value::Number(_) => {
+                P::DoubleArray(items.iter().map(Value::as_f64).collect::<Option<_>>()?)
+            }
             Value::String(_) => P::StringArray(
                 items
                     .iter()
@@ -953,8 +965,14 @@ mod tests {
         let mut p = Params::from_defaults(&defaults()).unwrap();
         let a = "/**:\n  ros__parameters:\n    rate_hz: 20.0\n    noise: {range_m: 0.2}\n";
         let b = "slam_node:\n  ros__parameters:\n    rate_hz: 30\n    model: odometry\n";
-        assert_eq!(p.merge_yaml_str(a, file("a.yaml"), "/slam_node").unwrap(), 1);
-        assert_eq!(p.merge_yaml_str(b, file("b.yaml"), "/slam_node").unwrap(), 1);
+        assert_eq!(
+            p.merge_yaml_str(a, file("a.yaml"), "/slam_node").unwrap(),
+            1
+        );
+        assert_eq!(
+            p.merge_yaml_str(b, file("b.yaml"), "/slam_node").unwrap(),
+            1
+        );
         let args = RosArgs::parse([
             "--ros-args",
             "-p",
@@ -968,11 +986,20 @@ mod tests {
         p.merge_ros_args(&args, "/slam_node").unwrap();
         assert_eq!(p.origin("rate_hz"), Some(&file("b.yaml")));
         assert_eq!(p.origin("noise.range_m"), Some(&file("a.yaml")));
-        assert_eq!(p.origin("noise.bearing_rad"), Some(&ParamOrigin::CommandLine));
+        assert_eq!(
+            p.origin("noise.bearing_rad"),
+            Some(&ParamOrigin::CommandLine)
+        );
         let c: Config = p.deserialize().unwrap();
         assert_eq!(c.rate_hz, 30.0, "integer in YAML is fine for an f64");
         assert_eq!(c.model, Model::Odometry);
-        assert_eq!(c.noise, Noise { range_m: 0.2, bearing_rad: 0.5 });
+        assert_eq!(
+            c.noise,
+            Noise {
+                range_m: 0.2,
+                bearing_rad: 0.5
+            }
+        );
         assert_eq!(c.seed, Some(7));
         assert_eq!(c.frames, vec!["map", "odom"]);
     }
@@ -997,7 +1024,11 @@ robot1:
   ros__parameters: {g: 1}
 "#;
         let mut p = Params::new();
-        assert_eq!(p.merge_yaml_str(text, file("x"), "/robot1/slam_node").unwrap(), 5);
+        assert_eq!(
+            p.merge_yaml_str(text, file("x"), "/robot1/slam_node")
+                .unwrap(),
+            5
+        );
         let keys: Vec<&str> = p.iter().map(|(k, _, _)| k).collect();
         assert_eq!(keys, vec!["a", "c", "d", "e", "f"]);
         let mut root = Params::new();
@@ -1026,7 +1057,10 @@ robot1:
         )
         .unwrap();
         assert_eq!(p.get("noise.range_m").and_then(Value::as_f64), Some(1.0));
-        assert_eq!(p.get("noise.bearing_rad").and_then(Value::as_f64), Some(2.0));
+        assert_eq!(
+            p.get("noise.bearing_rad").and_then(Value::as_f64),
+            Some(2.0)
+        );
         assert_eq!(
             serde_yaml_ng::to_string(&p.to_nested_value()).unwrap(),
             "noise:\n  bearing_rad: 2.0\n  range_m: 1.0\n"
@@ -1044,13 +1078,17 @@ robot1:
         .unwrap();
         let e = p.deserialize::<Config>().unwrap_err();
         let msg = e.to_string();
-        assert!(matches!(e, ParamError::Unknown { ref key, .. } if key == "noise.rnage_m"), "{msg}");
+        assert!(
+            matches!(e, ParamError::Unknown { ref key, .. } if key == "noise.rnage_m"),
+            "{msg}"
+        );
         assert!(msg.contains("unknown parameter `noise.rnage_m`"), "{msg}");
         assert!(msg.contains("cfg/slam.yaml"), "{msg}");
         assert!(msg.contains("`range_m`, `bearing_rad`"), "{msg}");
 
         let mut p = Params::from_defaults(&defaults()).unwrap();
-        p.set("typo_group.x", Value::Bool(true), ParamOrigin::CommandLine).unwrap();
+        p.set("typo_group.x", Value::Bool(true), ParamOrigin::CommandLine)
+            .unwrap();
         let msg = p.deserialize::<Config>().unwrap_err().to_string();
         assert!(msg.contains("unknown parameter `typo_group`"), "{msg}");
         assert!(msg.contains("command line"), "{msg}");
@@ -1067,34 +1105,55 @@ robot1:
         .unwrap();
         let e = p.deserialize::<Config>().unwrap_err();
         let msg = e.to_string();
-        assert!(msg.starts_with("parameter `noise.bearing_rad` (set in params file `b.yaml`)"), "{msg}");
+        assert!(
+            msg.starts_with("parameter `noise.bearing_rad` (set in params file `b.yaml`)"),
+            "{msg}"
+        );
         assert!(msg.contains("invalid type"), "{msg}");
 
         let mut p = Params::from_defaults(&defaults()).unwrap();
-        p.set("model", Value::String("warp".into()), file("c.yaml")).unwrap();
+        p.set("model", Value::String("warp".into()), file("c.yaml"))
+            .unwrap();
         let msg = p.deserialize::<Config>().unwrap_err().to_string();
-        assert!(msg.contains("parameter `model` (set in params file `c.yaml`)"), "{msg}");
+        assert!(
+            msg.contains("parameter `model` (set in params file `c.yaml`)"),
+            "{msg}"
+        );
         assert!(msg.contains("warp"), "{msg}");
     }
 
     #[test]
     fn missing_parameters_are_named() {
         let mut p = Params::new();
-        p.set("rate_hz", 5.0.into(), ParamOrigin::CommandLine).unwrap();
-        p.set("model", "velocity".into(), ParamOrigin::CommandLine).unwrap();
-        p.set("noise.range_m", 1.0.into(), ParamOrigin::CommandLine).unwrap();
+        p.set("rate_hz", 5.0.into(), ParamOrigin::CommandLine)
+            .unwrap();
+        p.set("model", "velocity".into(), ParamOrigin::CommandLine)
+            .unwrap();
+        p.set("noise.range_m", 1.0.into(), ParamOrigin::CommandLine)
+            .unwrap();
         let msg = p.deserialize::<Config>().unwrap_err().to_string();
-        assert!(msg.contains("missing parameter `noise.bearing_rad`"), "{msg}");
+        assert!(
+            msg.contains("missing parameter `noise.bearing_rad`"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn option_struct_group_replaces_null_default() {
         let mut p = Params::from_defaults(&defaults()).unwrap();
         assert_eq!(p.get("extra"), Some(&Value::Null));
-        p.set("extra.range_m", 1.0.into(), ParamOrigin::CommandLine).unwrap();
-        p.set("extra.bearing_rad", 2.0.into(), ParamOrigin::CommandLine).unwrap();
+        p.set("extra.range_m", 1.0.into(), ParamOrigin::CommandLine)
+            .unwrap();
+        p.set("extra.bearing_rad", 2.0.into(), ParamOrigin::CommandLine)
+            .unwrap();
         let c: Config = p.deserialize().unwrap();
-        assert_eq!(c.extra, Some(Noise { range_m: 1.0, bearing_rad: 2.0 }));
+        assert_eq!(
+            c.extra,
+            Some(Noise {
+                range_m: 1.0,
+                bearing_rad: 2.0
+            })
+        );
     }
 
     #[test]
@@ -1102,9 +1161,17 @@ robot1:
         let mut p = Params::from_defaults(&defaults()).unwrap();
         let e = p.set("rate_hz.sub", 1.into(), file("f.yaml")).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("`rate_hz` from the node defaults is a single value"), "{msg}");
-        assert!(msg.contains("`rate_hz.sub` from params file `f.yaml`"), "{msg}");
-        let e = p.set("noise", 1.into(), ParamOrigin::CommandLine).unwrap_err();
+        assert!(
+            msg.contains("`rate_hz` from the node defaults is a single value"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("`rate_hz.sub` from params file `f.yaml`"),
+            "{msg}"
+        );
+        let e = p
+            .set("noise", 1.into(), ParamOrigin::CommandLine)
+            .unwrap_err();
         assert!(matches!(e, ParamError::Conflict { ref key, .. } if key == "noise"));
     }
 
@@ -1115,12 +1182,18 @@ robot1:
             .merge_yaml_str("rate_hz: 3\n", file("flat.yaml"), "/n")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("flat.yaml") && e.contains("ros__parameters"), "{e}");
+        assert!(
+            e.contains("flat.yaml") && e.contains("ros__parameters"),
+            "{e}"
+        );
         let e = p
             .merge_yaml_str("n:\n  ros__parameters: [1]\n", file("l.yaml"), "/n")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("`ros__parameters` of `/n` must be a mapping"), "{e}");
+        assert!(
+            e.contains("`ros__parameters` of `/n` must be a mapping"),
+            "{e}"
+        );
         let e = p
             .merge_yaml_str("a: [1\n", file("bad.yaml"), "/n")
             .unwrap_err()
@@ -1140,7 +1213,11 @@ robot1:
         std::fs::create_dir_all(&dir).unwrap();
         let f1 = dir.join("one.yaml");
         let f2 = dir.join("two.yaml");
-        std::fs::write(&f1, "/**:\n  ros__parameters:\n    rate_hz: 1.0\n    use_sim_time: true\n").unwrap();
+        std::fs::write(
+            &f1,
+            "/**:\n  ros__parameters:\n    rate_hz: 1.0\n    use_sim_time: true\n",
+        )
+        .unwrap();
         std::fs::write(&f2, "/r/slam:\n  ros__parameters:\n    rate_hz: 2.0\n").unwrap();
         let args = RosArgs::parse([
             "--ros-args".to_owned(),
@@ -1164,11 +1241,17 @@ robot1:
     #[test]
     fn ros_parameter_values() {
         use ros2_client::ParameterValue as P;
-        assert_eq!(to_parameter_value(&Value::Bool(true)), Some(P::Boolean(true)));
+        assert_eq!(
+            to_parameter_value(&Value::Bool(true)),
+            Some(P::Boolean(true))
+        );
         assert_eq!(to_parameter_value(&3.into()), Some(P::Integer(3)));
         assert_eq!(to_parameter_value(&2.5.into()), Some(P::Double(2.5)));
         let list: Value = serde_yaml_ng::from_str("[1.0, 2.0]").unwrap();
-        assert_eq!(to_parameter_value(&list), Some(P::DoubleArray(vec![1.0, 2.0])));
+        assert_eq!(
+            to_parameter_value(&list),
+            Some(P::DoubleArray(vec![1.0, 2.0]))
+        );
         let mixed: Value = serde_yaml_ng::from_str("[1, a]").unwrap();
         assert_eq!(to_parameter_value(&mixed), None);
         assert_eq!(to_parameter_value(&Value::Null), None);

@@ -44,8 +44,10 @@ pub fn create_publisher_absolute<M: RosMessage + Serialize>(
     qos: &QosProfile,
 ) -> Result<Publisher<M>, RuntimeError> {
     let name = to_ros2_name(topic)?;
-    let t = crate::create_topic::<M>(node, &name, qos)
-        .map_err(create_error(format!("creating topic {topic} ({})", M::ros_type_name())))?;
+    let t = crate::create_topic::<M>(node, &name, qos).map_err(create_error(format!(
+        "creating topic {topic} ({})",
+        M::ros_type_name()
+    )))?;
     node.create_publisher(&t, None)
         .map_err(create_error(format!("creating the publisher on {topic}")))
 }
@@ -57,10 +59,14 @@ pub fn create_subscription_absolute<M: RosMessage + DeserializeOwned + 'static>(
     qos: &QosProfile,
 ) -> Result<Subscription<M>, RuntimeError> {
     let name = to_ros2_name(topic)?;
-    let t = crate::create_topic::<M>(node, &name, qos)
-        .map_err(create_error(format!("creating topic {topic} ({})", M::ros_type_name())))?;
+    let t = crate::create_topic::<M>(node, &name, qos).map_err(create_error(format!(
+        "creating topic {topic} ({})",
+        M::ros_type_name()
+    )))?;
     node.create_subscription(&t, None)
-        .map_err(create_error(format!("creating the subscription to {topic}")))
+        .map_err(create_error(format!(
+            "creating the subscription to {topic}"
+        )))
 }
 
 /// Resolves `topic` for `node` (namespace, `~`, remaps from `args`) and creates a publisher.
@@ -123,12 +129,9 @@ pub async fn wait_for_subscriber<M: Serialize>(
     topic: &str,
     timeout: Duration,
 ) -> Result<(), RuntimeError> {
-    wait_matched(
-        node,
-        format!("a subscriber on {topic}"),
-        timeout,
-        || publisher.wait_for_subscription(node),
-    )
+    wait_matched(node, format!("a subscriber on {topic}"), timeout, || {
+        publisher.wait_for_subscription(node)
+    })
     .await
 }
 
@@ -140,11 +143,8 @@ pub async fn wait_for_publisher<M: 'static>(
     topic: &str,
     timeout: Duration,
 ) -> Result<(), RuntimeError> {
-    wait_matched(
-        node,
-        format!("a publisher on {topic}"),
-        timeout,
-        || subscription.wait_for_publisher(node),
-    )
+    wait_matched(node, format!("a publisher on {topic}"), timeout, || {
+        subscription.wait_for_publisher(node)
+    })
     .await
 }

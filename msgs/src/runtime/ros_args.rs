@@ -243,7 +243,10 @@ fn parse_remap(arg: &str) -> Result<RemapRule, RosArgsError> {
     if from.is_empty() {
         return Err(malformed(WHAT, arg, "the name before `:=` is empty"));
     }
-    if matches!(kind, RemapKind::Name | RemapKind::Topic | RemapKind::Service) {
+    if matches!(
+        kind,
+        RemapKind::Name | RemapKind::Topic | RemapKind::Service
+    ) {
         if from.starts_with("__") {
             return Err(malformed(
                 WHAT,
@@ -298,7 +301,9 @@ pub fn parse_param_value(text: &str) -> Result<Value, String> {
     let value: Value = serde_yaml_ng::from_str(text).map_err(|e| format!("not valid YAML: {e}"))?;
     match &value {
         Value::Null => Err("`null` is not a ROS parameter value".into()),
-        Value::Mapping(_) => Err("parameter values must be a scalar or a list, not a mapping".into()),
+        Value::Mapping(_) => {
+            Err("parameter values must be a scalar or a list, not a mapping".into())
+        }
         Value::Sequence(items) => {
             if items
                 .iter()
@@ -556,7 +561,11 @@ mod tests {
         assert_eq!(a.log_level, Some(LogLevel::Debug));
         assert_eq!(a.logger_levels, vec![("rcl".to_owned(), LogLevel::Warn)]);
         assert_eq!(a.ignored, vec!["--enable-rosout-logs"]);
-        let p: Vec<_> = a.params.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        let p: Vec<_> = a
+            .params
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.clone()))
+            .collect();
         assert_eq!(p[0], ("use_sim_time", Value::Bool(true)));
         assert_eq!(p[1].0, "filter.gate");
         assert_eq!(p[1].1.as_f64(), Some(9.21));
@@ -574,10 +583,20 @@ mod tests {
     fn yaml_scalars_like_rcl() {
         assert_eq!(parse_param_value("True").unwrap(), Value::Bool(true));
         assert_eq!(parse_param_value("false").unwrap(), Value::Bool(false));
-        assert_eq!(parse_param_value("'true'").unwrap(), Value::String("true".into()));
+        assert_eq!(
+            parse_param_value("'true'").unwrap(),
+            Value::String("true".into())
+        );
         assert_eq!(parse_param_value("-4").unwrap().as_i64(), Some(-4));
         assert_eq!(parse_param_value("1.5e3").unwrap().as_f64(), Some(1500.0));
-        assert_eq!(parse_param_value("[1.0, 2.5]").unwrap().as_sequence().unwrap().len(), 2);
+        assert_eq!(
+            parse_param_value("[1.0, 2.5]")
+                .unwrap()
+                .as_sequence()
+                .unwrap()
+                .len(),
+            2
+        );
         assert!(parse_param_value("{a: 1}").is_err());
         assert!(parse_param_value("[[1]]").is_err());
         assert!(parse_param_value("").is_err());
@@ -586,12 +605,26 @@ mod tests {
 
     #[test]
     fn multiple_sections_and_no_section() {
-        let a = parse(&["a", "--ros-args", "-p", "x:=1", "--", "b", "--ros-args", "-p", "y:=2"])
-            .unwrap();
+        let a = parse(&[
+            "a",
+            "--ros-args",
+            "-p",
+            "x:=1",
+            "--",
+            "b",
+            "--ros-args",
+            "-p",
+            "y:=2",
+        ])
+        .unwrap();
         assert_eq!(a.user_args, vec!["a", "b"]);
         assert_eq!(a.params.len(), 2);
         let none = parse(&["-r", "--params-file"]).unwrap();
-        assert_eq!(none.user_args.len(), 2, "outside a section nothing is parsed");
+        assert_eq!(
+            none.user_args.len(),
+            2,
+            "outside a section nothing is parsed"
+        );
         assert!(parse(&[]).unwrap() == RosArgs::default());
     }
 
@@ -610,7 +643,10 @@ mod tests {
         for (args, needle) in [
             (&["--ros-args", "-r", "odom"][..], "`odom`"),
             (&["--ros-args", "-r", "odom:="][..], "replacement"),
-            (&["--ros-args", "-r", "__ns:=relative"][..], "__ns:=relative"),
+            (
+                &["--ros-args", "-r", "__ns:=relative"][..],
+                "__ns:=relative",
+            ),
             (&["--ros-args", "-r", "__node:=a/b"][..], "__node:=a/b"),
             (&["--ros-args", "-r", "__foo:=x"][..], "__foo"),
             (&["--ros-args", "-r", "a*:=b"][..], "wildcards"),
@@ -623,7 +659,10 @@ mod tests {
             (&["--ros-args", "--params-file"][..], "--params-file"),
         ] {
             let e = parse(args).unwrap_err().to_string();
-            assert!(e.contains(needle), "{args:?}: `{e}` should mention {needle}");
+            assert!(
+                e.contains(needle),
+                "{args:?}: `{e}` should mention {needle}"
+            );
         }
     }
 
@@ -647,7 +686,10 @@ mod tests {
         assert_eq!(a.namespace, None);
         let slam = a.node_identity("slam", "/").unwrap();
         assert_eq!(slam.fully_qualified_name(), "/only_slam/slam");
-        assert_eq!(a.resolve_topic(&slam, "odom").unwrap(), "/only_slam/slam_odom");
+        assert_eq!(
+            a.resolve_topic(&slam, "odom").unwrap(),
+            "/only_slam/slam_odom"
+        );
         let other = a.node_identity("other", "/").unwrap();
         assert_eq!(other.fully_qualified_name(), "/renamed_other");
         // Topic rules compare against the final node name, which is now `renamed_other`.
@@ -686,7 +728,10 @@ mod tests {
         assert_eq!(a.resolve_topic(&n, "/x/foo").unwrap(), "/x/bar");
         assert_eq!(a.resolve_topic(&n, "/foo").unwrap(), "/foo");
         // replacement expanded with the node's identity
-        assert_eq!(a.resolve_topic(&n, "/abs_in").unwrap(), "/x/slam/private_out");
+        assert_eq!(
+            a.resolve_topic(&n, "/abs_in").unwrap(),
+            "/x/slam/private_out"
+        );
         // scheme-restricted rules
         assert_eq!(a.resolve_topic(&n, "odom").unwrap(), "/x/odom");
         assert_eq!(a.resolve_service(&n, "odom").unwrap(), "/x/srv_only");
@@ -701,13 +746,28 @@ mod tests {
 
     #[test]
     fn first_node_rule_wins_and_defaults() {
-        let a = parse(&["--ros-args", "-r", "__node:=a", "-r", "__node:=b", "-r", "__name:=c"])
-            .unwrap();
+        let a = parse(&[
+            "--ros-args",
+            "-r",
+            "__node:=a",
+            "-r",
+            "__node:=b",
+            "-r",
+            "__name:=c",
+        ])
+        .unwrap();
         assert_eq!(a.node_name.as_deref(), Some("a"));
-        assert_eq!(a.node_identity("orig", "/ns").unwrap().fully_qualified_name(), "/ns/a");
+        assert_eq!(
+            a.node_identity("orig", "/ns")
+                .unwrap()
+                .fully_qualified_name(),
+            "/ns/a"
+        );
         let none = RosArgs::default();
         assert_eq!(
-            none.node_identity("orig", "/").unwrap().fully_qualified_name(),
+            none.node_identity("orig", "/")
+                .unwrap()
+                .fully_qualified_name(),
             "/orig"
         );
         assert!(none.node_identity("bad-name", "/").is_err());
