@@ -74,7 +74,7 @@ pub fn predict(
     let d = landmark - s;
     let q = d.norm_squared();
     let r = q.sqrt();
-    if !(r >= MIN_PREDICTED_RANGE_M) {
+    if r.is_nan() || r < MIN_PREDICTED_RANGE_M {
         return None;
     }
     let bearing = wrap_angle(d.y.atan2(d.x) - pose[2] - mount.yaw_rad);
