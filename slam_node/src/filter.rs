@@ -301,6 +301,26 @@ impl EkfSlam {
         }
     }
 
+    /// Removes a landmark and its rows/columns of `P` (O(n²) moves, no refactorisation).
+    /// Returns whether it existed. Marginalising a Gaussian is exactly dropping its rows
+    /// and columns, so the remaining belief is unchanged.
+    pub fn remove_landmark(&mut self, id: u32) -> bool {
+        let Some(k) = self.by_id.remove(&id) else {
+            return false;
+        };
+        let slot = self.slots.remove(k);
+        let dim = 2;
+        self.cov.remove(slot.offset, dim);
+        self.mean.drain(slot.offset..slot.offset + dim);
+        for s in &mut self.slots[k..] {
+            s.offset -= dim;
+        }
+        for (i, s) in self.slots.iter().enumerate().skip(k) {
+            self.by_id.insert(s.id, i);
+        }
+        true
+    }
+
     /// Prediction: `x_r ← f(x_r, u)`, `P_rr ← F P_rr Fᵀ + G Q Gᵀ`, `P_rm ← F P_rm`.
     /// Landmark rows are untouched and the cross block is deferred (see
     /// [`JointCovariance`]), so a prediction costs O(1).

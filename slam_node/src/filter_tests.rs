@@ -383,3 +383,28 @@ fn runs_are_deterministic() {
     assert_eq!(a.mean(), b.mean());
     assert_eq!(a.covariance_matrix(), b.covariance_matrix());
 }
+
+#[test]
+fn removing_a_landmark_marginalises_it() {
+    let mut f = exercised_filter(17);
+    let p = f.covariance_matrix();
+    let x = f.mean().to_vec();
+    assert!(f.remove_landmark(1));
+    assert!(!f.remove_landmark(1));
+    let keep: Vec<usize> = (0..p.nrows()).filter(|i| !(5..7).contains(i)).collect();
+    let expected = DMatrix::from_fn(keep.len(), keep.len(), |i, j| p[(keep[i], keep[j])]);
+    assert!((f.covariance_matrix() - expected).abs().max() < 1e-15);
+    let xk: Vec<f64> = keep.iter().map(|&i| x[i]).collect();
+    assert_eq!(f.mean(), &xk[..]);
+    assert_eq!(f.landmark_ids().collect::<Vec<_>>(), vec![0, 2, 3]);
+    // The map still works after the shift.
+    let rep = f.update(&[obs(3.0, 0.2, 3), obs(2.0, 0.1, 1)]).unwrap();
+    assert!(matches!(
+        rep.outcomes[0],
+        ObservationOutcome::Updated { landmark_id: 3 }
+    ));
+    assert!(matches!(
+        rep.outcomes[1],
+        ObservationOutcome::Initialized { landmark_id: 1 }
+    ));
+}
