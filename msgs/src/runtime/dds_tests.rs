@@ -34,6 +34,10 @@ impl crate::RosMessage for StdString {
     const NAME: &'static str = "String";
 }
 
+fn msgs_time(t: ros2_client::ROSTime) -> Time {
+    t.into()
+}
+
 const WAIT: Duration = Duration::from_secs(20);
 
 fn dds_allowed(test: &str) -> bool {
@@ -229,6 +233,19 @@ async fn clock_round_trip_and_rosout() {
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     assert_eq!(clock.now(), target);
+    // ros2-client's spinner reads `/clock` as builtin_interfaces/Time; same bytes, matched by
+    // topic name, so its (otherwise unused) simulated time follows too.
+    node.set_parameter("use_sim_time", ros2_client::ParameterValue::Boolean(true))
+        .unwrap();
+    let deadline = tokio::time::Instant::now() + WAIT;
+    while msgs_time(node.time_now()) != target {
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "spinner never saw /clock"
+        );
+        clock_pub.publish(target).unwrap();
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
 
     let identity = super::pubsub::node_identity(&node);
     assert_eq!(identity.fully_qualified_name(), "/slam");

@@ -2,7 +2,8 @@
 //!
 //! * [`init_logging`] installs a `log` backend printing `[WARN] [1700000000.123456789]
 //!   [robot1.slam_node]: message` (the rcutils default format) to stderr; RustDDS and
-//!   ros2-client records are shown from `warn` up unless the level is `debug`.
+//!   ros2-client records are shown only at `error` unless the level is `debug` (they warn
+//!   a lot during normal start-up and teardown).
 //! * [`Rosout`] writes to both `log` and `/rosout` (`rcl_interfaces/msg/Log`) with the rcl
 //!   logger name (`robot1.slam_node`). ros2-client's own `rosout!` macro works too but logs
 //!   under the bare node name and only to `tracing`, not to `log`.
@@ -50,17 +51,39 @@ fn is_external(target: &str) -> bool {
         .any(|t| target.starts_with(t))
 }
 
+/// RustDDS logs this at `error` whenever a participant without any multicast interface (e.g.
+/// localhost-only, where `lo` has no multicast) is dropped: it leaves a group it never joined.
+fn is_known_benign(record: &log::Record<'_>) -> bool {
+    record.target() == "rustdds::network::udp_listener"
+        && record
+            .args()
+            .to_string()
+            .starts_with("leave_multicast_group")
+}
+
+impl StderrLogger {
+    fn max_for(&self, target: &str) -> log::LevelFilter {
+        let max = filter_from_usize(self.level.load(Ordering::Relaxed));
+        if is_external(target) && max < log::LevelFilter::Debug {
+            max.min(log::LevelFilter::Error)
+        } else {
+            max
+        }
+    }
+}
+
 impl log::Log for StderrLogger {
     fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
-        let mut max = filter_from_usize(self.level.load(Ordering::Relaxed));
-        if is_external(metadata.target()) && max < log::LevelFilter::Debug {
-            max = max.min(log::LevelFilter::Warn);
-        }
-        metadata.level() <= max
+        metadata.level() <= self.max_for(metadata.target())
     }
 
     fn log(&self, record: &log::Record<'_>) {
         if !self.enabled(record.metadata()) {
+            return;
+        }
+        let verbose =
+            filter_from_usize(self.level.load(Ordering::Relaxed)) >= log::LevelFilter::Debug;
+        if !verbose && is_external(record.target()) && is_known_benign(record) {
             return;
         }
         let now = super::clock::system_now();
@@ -273,7 +296,8 @@ impl RateLimitedLog {
     pub fn log(&self, level: log::Level, key: &str, msg: impl FnOnce() -> String) -> bool {
         match self.check(key) {
             Some(n) => {
-                log::log!(level, "{}", self.decorate(msg(), n));
+                let text = self.decorate(msg(), n);
+                log::log!(level, "{text}");
                 true
             }
             None => false,
@@ -338,14 +362,28 @@ mod tests {
 
     #[test]
     fn logger_filters_external_crates() {
-        init_logging(Some(LogLevel::Info));
+        use log::Log;
+        // A private instance: the global one is left alone so test output stays clean.
+        let logger = StderrLogger {
+            level: AtomicUsize::new(log::LevelFilter::Info as usize),
+        };
         let meta = |target: &'static str, level| {
             log::Metadata::builder().target(target).level(level).build()
         };
-        use log::Log;
-        assert!(LOGGER.enabled(&meta("slam_node", log::Level::Info)));
-        assert!(!LOGGER.enabled(&meta("rustdds::discovery", log::Level::Info)));
-        assert!(LOGGER.enabled(&meta("rustdds::discovery", log::Level::Warn)));
-        assert!(!LOGGER.enabled(&meta("slam_node", log::Level::Debug)));
+        assert!(logger.enabled(&meta("slam_node", log::Level::Info)));
+        assert!(!logger.enabled(&meta("slam_node", log::Level::Debug)));
+        assert!(!logger.enabled(&meta("rustdds::discovery", log::Level::Warn)));
+        assert!(logger.enabled(&meta("rustdds::discovery", log::Level::Error)));
+        logger
+            .level
+            .store(log::LevelFilter::Debug as usize, Ordering::Relaxed);
+        assert!(logger.enabled(&meta("rustdds::discovery", log::Level::Debug)));
+        let benign = format_args!("leave_multicast_group: Os {{ code: 19 }}");
+        let record = log::Record::builder()
+            .target("rustdds::network::udp_listener")
+            .level(log::Level::Error)
+            .args(benign)
+            .build();
+        assert!(is_known_benign(&record));
     }
 }

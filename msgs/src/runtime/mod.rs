@@ -12,7 +12,56 @@
 //! | [`shutdown`] | SIGINT/SIGTERM and orderly teardown |
 //! | [`logging`] | stderr logger, `/rosout`, [`RateLimitedLog`] |
 //!
-//! See `msgs/src/runtime/README.md` for how a node puts them together.
+//! See `msgs/src/runtime/README.md` for the design notes. A node puts them together like
+//! this (tokio multi-thread runtime, spinner spawned right after the node is created — see
+//! ros2-client issue #58):
+//!
+//! ```no_run
+//! use std::time::Duration;
+//! use futures::StreamExt;
+//! use msgs::{geometry_msgs::PoseStamped, nav_msgs::Odometry, std_msgs::Header};
+//! use msgs::runtime::{self, clock, pubsub, qos, shutdown, ContextSettings, RosArgs, RosClock};
+//!
+//! #[derive(serde::Serialize, serde::Deserialize, Default)]
+//! #[serde(deny_unknown_fields)]
+//! struct Config { frame_id: String }
+//!
+//! #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
+//! async fn main() -> Result<(), Box<dyn std::error::Error>> {
+//!     let args = RosArgs::from_env()?;                      // --ros-args -r/-p/--params-file
+//!     runtime::logging::init_logging(args.log_level);
+//!     let mut signals = runtime::ShutdownSignal::install()?; // SIGINT/SIGTERM from now on
+//!     let id = args.node_identity("slam_node", "/")?;       // after __node/__ns remaps
+//!     let mut params = runtime::load_params(&Config::default(), &args, &id.fully_qualified_name())?;
+//!     let clock = RosClock::from_params(&mut params)?;      // takes `use_sim_time`
+//!     let config: Config = params.deserialize()?;           // errors name key + file
+//!
+//!     let context = runtime::make_context(&ContextSettings::from_env()?)?;
+//!     let mut node = context.new_node(id.to_node_name()?, params.declare_on(Default::default()))?;
+//!     let spinner = tokio::spawn(node.spinner()?.spin());   // spawn it at once
+//!     let clock_task = clock::spawn_clock_follower(&mut node, &clock)?;
+//!     let (odom, _) = pubsub::create_subscription::<Odometry>(
+//!         &mut node, &args, "odom", &qos::sensor_reliable(100))?;
+//!     let (pose, _) = pubsub::create_publisher::<PoseStamped>(
+//!         &mut node, &args, "~/pose", &qos::latched())?;
+//!
+//!     let work = async {
+//!         let stream = odom.async_stream();
+//!         futures::pin_mut!(stream);
+//!         while let Some(Ok((msg, _info))) = stream.next().await {
+//!             let header = Header::new(clock.now(), config.frame_id.clone());
+//!             let _ = pose.publish(PoseStamped { header, pose: msg.pose.pose });
+//!         }
+//!     };
+//!     tokio::select! { _ = signals.wait() => {}, _ = work => {} }
+//!
+//!     if let Some(task) = clock_task { task.abort(); }
+//!     drop((odom, pose));
+//!     shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
+//!     drop(context); // peers now see the participant leave
+//!     Ok(())
+//! }
+//! ```
 //!
 //! Nothing in this module opens a socket except [`make_context`] and what is built on the
 //! context it returns.

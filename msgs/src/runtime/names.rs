@@ -138,13 +138,15 @@ fn substitute(name: &str, node_name: &str, namespace: &str) -> Result<String, Na
         match &after[..close] {
             "node" => out.push_str(node_name),
             "ns" | "namespace" => out.push_str(namespace),
-            other => return Err(NameError::new(
-                "topic name",
-                name,
-                format!(
+            other => {
+                return Err(NameError::new(
+                    "topic name",
+                    name,
+                    format!(
                     "unknown substitution `{{{other}}}` (known: {{node}}, {{ns}}, {{namespace}})"
                 ),
-            )),
+                ))
+            }
         }
         rest = &after[close + 1..];
     }

@@ -583,6 +583,11 @@ mod tests {
     fn yaml_scalars_like_rcl() {
         assert_eq!(parse_param_value("True").unwrap(), Value::Bool(true));
         assert_eq!(parse_param_value("false").unwrap(), Value::Bool(false));
+        // YAML 1.2 core schema: `yes`/`on` are strings (rcl would make them booleans).
+        assert_eq!(
+            parse_param_value("yes").unwrap(),
+            Value::String("yes".into())
+        );
         assert_eq!(
             parse_param_value("'true'").unwrap(),
             Value::String("true".into())
