@@ -20,8 +20,9 @@
 use std::net::{IpAddr, Ipv4Addr};
 
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
-use ros2_client::Context;
+use ros2_client::{Context, Node, NodeOptions};
 
+use super::names::NodeIdentity;
 use super::RuntimeError;
 
 /// The largest `ROS_DOMAIN_ID` ROS 2 allows on Linux.
@@ -180,6 +181,20 @@ pub fn make_context(opts: &ContextSettings) -> Result<Context, RuntimeError> {
         domain_id: opts.domain_id,
         source,
     })
+}
+
+/// Creates the node `identity` on `context` (the error names the node).
+pub fn create_node(
+    context: &Context,
+    identity: &NodeIdentity,
+    options: NodeOptions,
+) -> Result<Node, RuntimeError> {
+    context
+        .new_node(identity.to_node_name()?, options)
+        .map_err(|e| RuntimeError::Node {
+            node: identity.fully_qualified_name(),
+            reason: e.to_string(),
+        })
 }
 
 #[cfg(test)]

@@ -207,12 +207,27 @@ async fn clock_round_trip_and_rosout() {
         .new_node(NodeName::new("/", "sim").unwrap(), node_options())
         .unwrap();
     let sim_spin = tokio::spawn(sim.spinner().unwrap().spin());
-    let mut node = ctx
-        .new_node(NodeName::new("/", "slam").unwrap(), NodeOptions::new())
+    let mut params = super::Params::new();
+    let origin = super::ParamOrigin::CommandLine;
+    params
+        .set("filter.gate", 9.5.into(), origin.clone())
         .unwrap();
+    params.set("use_sim_time", true.into(), origin).unwrap();
+    let options = params.declare_on(NodeOptions::new());
+    let clock = RosClock::from_params(&mut params).unwrap();
+    let identity = super::NodeIdentity::new("slam", "/").unwrap();
+    let mut node = super::context::create_node(&ctx, &identity, options).unwrap();
+    assert_eq!(
+        node.get_parameter("filter.gate"),
+        Some(ros2_client::ParameterValue::Double(9.5))
+    );
+    let e = node
+        .set_parameter("filter.gate", ros2_client::ParameterValue::Double(1.0))
+        .unwrap_err();
+    assert!(e.contains("read-only"), "{e}");
     let node_spin = tokio::spawn(node.spinner().unwrap().spin());
 
-    let clock = RosClock::simulated();
+    assert!(clock.uses_sim_time());
     let follower = spawn_clock_follower(&mut node, &clock).unwrap().unwrap();
     assert!(spawn_clock_follower(&mut node, &RosClock::system())
         .unwrap()
@@ -234,9 +249,12 @@ async fn clock_round_trip_and_rosout() {
     }
     assert_eq!(clock.now(), target);
     // ros2-client's spinner reads `/clock` as builtin_interfaces/Time; same bytes, matched by
-    // topic name, so its (otherwise unused) simulated time follows too.
-    node.set_parameter("use_sim_time", ros2_client::ParameterValue::Boolean(true))
-        .unwrap();
+    // topic name, so its (otherwise unused) simulated time follows too. `use_sim_time` was
+    // declared true through `declare_on`.
+    assert_eq!(
+        node.get_parameter("use_sim_time"),
+        Some(ros2_client::ParameterValue::Boolean(true))
+    );
     let deadline = tokio::time::Instant::now() + WAIT;
     while msgs_time(node.time_now()) != target {
         assert!(
@@ -247,8 +265,7 @@ async fn clock_round_trip_and_rosout() {
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
 
-    let identity = super::pubsub::node_identity(&node);
-    assert_eq!(identity.fully_qualified_name(), "/slam");
+    assert_eq!(super::pubsub::node_identity(&node), identity);
     let rosout = super::Rosout::new(&node, &identity, None);
     rosout.info("runtime test: rosout works");
     let limiter = super::RateLimitedLog::per_second();

@@ -33,11 +33,12 @@
 //!     let mut signals = runtime::ShutdownSignal::install()?; // SIGINT/SIGTERM from now on
 //!     let id = args.node_identity("slam_node", "/")?;       // after __node/__ns remaps
 //!     let mut params = runtime::load_params(&Config::default(), &args, &id.fully_qualified_name())?;
+//!     let options = params.declare_on(Default::default());  // `ros2 param get` mirror
 //!     let clock = RosClock::from_params(&mut params)?;      // takes `use_sim_time`
 //!     let config: Config = params.deserialize()?;           // errors name key + file
 //!
 //!     let context = runtime::make_context(&ContextSettings::from_env()?)?;
-//!     let mut node = context.new_node(id.to_node_name()?, params.declare_on(Default::default()))?;
+//!     let mut node = runtime::context::create_node(&context, &id, options)?;
 //!     let spinner = tokio::spawn(node.spinner()?.spin());   // spawn it at once
 //!     let clock_task = clock::spawn_clock_follower(&mut node, &clock)?;
 //!     let (odom, _) = pubsub::create_subscription::<Odometry>(

@@ -573,18 +573,33 @@ impl Params {
     }
 
     /// Declares every parameter on a ros2-client `NodeOptions` so `ros2 param list/get` show
-    /// them (read-only mirror; values that ROS 2 cannot represent, like mixed lists, are
-    /// skipped, and `use_sim_time` is left to ros2-client, which declares it itself).
+    /// them. It is a read-only mirror: a set action rejects later changes (e.g. from
+    /// `ros2 param set`) with a message saying to restart with `-p` instead. Values ROS 2
+    /// cannot represent (mixed lists, null) are skipped, and `use_sim_time` only when it is
+    /// a boolean (ros2-client handles it itself, without the set action).
+    ///
+    /// Call it before [`Params::take`]-ing `use_sim_time` so that it is declared too.
     pub fn declare_on(&self, mut options: ros2_client::NodeOptions) -> ros2_client::NodeOptions {
         for (key, entry) in &self.entries {
-            if key == "use_sim_time" {
-                continue;
-            }
             if let Some(v) = to_parameter_value(&entry.value) {
+                if key == "use_sim_time" && !matches!(v, ros2_client::ParameterValue::Boolean(_)) {
+                    continue;
+                }
                 options = options.declare_parameter(key, v);
             }
         }
-        options
+        let seen = std::sync::Mutex::new(std::collections::HashSet::<String>::new());
+        options.parameter_set_action(Box::new(move |name, _value| {
+            let mut seen = seen.lock().unwrap_or_else(|p| p.into_inner());
+            if seen.insert(name.to_owned()) {
+                Ok(()) // the initial value, applied when the node is created
+            } else {
+                Err(format!(
+                    "parameter `{name}` is read-only at run time; restart the node with \
+                     `--ros-args -p {name}:=VALUE` to change it"
+                ))
+            }
+        }))
     }
 }
 
@@ -1255,7 +1270,5 @@ robot1:
         let mixed: Value = serde_yaml_ng::from_str("[1, a]").unwrap();
         assert_eq!(to_parameter_value(&mixed), None);
         assert_eq!(to_parameter_value(&Value::Null), None);
-        let p = Params::from_defaults(&defaults()).unwrap();
-        let _opts = p.declare_on(ros2_client::NodeOptions::new());
     }
 }
