@@ -439,9 +439,9 @@ impl Params {
         for file in &args.params_files {
             self.merge_yaml_file(file, node_fqn)?;
         }
-        // Merge the two override lists back into command-line order is not possible from the
-        // parsed form; globals first, then node-specific ones, which is also what rclcpp does
-        // (the `/**` entry before the node's own).
+        // The parsed form keeps global and node-specific overrides apart, so globals go
+        // first and node-specific ones after them (rclcpp likewise applies the `/**` entry
+        // before the node's own); within each list, command-line order.
         for (name, value) in &args.params {
             self.set(name, value.clone(), ParamOrigin::CommandLine)?;
         }

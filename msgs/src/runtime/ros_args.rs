@@ -437,9 +437,13 @@ impl RosArgs {
         Ok(out)
     }
 
-    /// Parses `std::env::args()` (skipping the program name).
+    /// Parses the process arguments (skipping the program name; non-UTF-8 bytes are replaced).
     pub fn from_env() -> Result<RosArgs, RosArgsError> {
-        RosArgs::parse(std::env::args().skip(1))
+        RosArgs::parse(
+            std::env::args_os()
+                .skip(1)
+                .map(|a| a.to_string_lossy().into_owned()),
+        )
     }
 
     /// The node's identity after `__node` / `__ns` remapping, starting from the name and
