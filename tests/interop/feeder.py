@@ -136,3 +136,44 @@ def clock_msg(stamp_ns):
     from rosgraph_msgs.msg import Clock
 
     return Clock(clock=to_time(stamp_ns))
+
+
+class Feed:
+    """rclpy publishers of `odom` and `landmark_detections` into a running slam_node, and
+    recorders of its outputs (root namespace, default topic names)."""
+
+    def __init__(self, peer, ns=""):
+        from ekf_slam_msgs.msg import SlamState
+        from geometry_msgs.msg import PoseWithCovarianceStamped
+        from mrpt_msgs.msg import ObservationRangeBearing
+        from nav_msgs.msg import Odometry
+        from rcl_interfaces.msg import Log
+        from tf2_msgs.msg import TFMessage
+
+        from conftest import qos_reliable
+
+        self.peer = peer
+        self.ns = ns
+        self.odom_pub = peer.publisher(Odometry, f"{ns}/odom", qos_reliable(1000))
+        self.det_pub = peer.publisher(ObservationRangeBearing, f"{ns}/landmark_detections",
+                                      qos_reliable(1000))
+        self.pose = peer.record(PoseWithCovarianceStamped, f"{ns}/slam/pose", qos_reliable(1000))
+        self.state = peer.record(SlamState, f"{ns}/slam/state", qos_reliable(1000))
+        self.tf = peer.record(TFMessage, "/tf", qos_reliable(100))
+        self.rosout = peer.record(Log, "/rosout", qos_reliable(1000))
+
+    def wait_matched(self, describe, timeout=30.0):
+        from conftest import wait_until
+
+        wait_until(lambda: self.odom_pub.get_subscription_count() > 0
+                   and self.det_pub.get_subscription_count() > 0
+                   and self.peer.node.count_publishers(f"{self.ns}/slam/pose") > 0
+                   and self.peer.node.count_publishers(f"{self.ns}/slam/state") > 0,
+                   timeout, "slam_node to match odom, landmark_detections, slam/pose and "
+                   "slam/state", on_timeout=describe)
+
+    def publish(self, msg_kind, msg, pause_s=0.004):
+        import time
+
+        (self.odom_pub if msg_kind == "odom" else self.det_pub).publish(msg)
+        time.sleep(pause_s)

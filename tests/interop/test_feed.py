@@ -1,0 +1,122 @@
+"""An rclpy publisher standing in for a robot's odometry and landmark detector feeds
+slam_node (running alone); the estimate must match the small known world of feeder.World.
+
+The odom frame is deliberately not the map frame: odom = A·map with A = (1, 2, 0.3 rad),
+and slam_node is told the true start in map (`-p initial_pose:=…`), so its map → odom on
+/tf must come out as A⁻¹.
+"""
+import math
+
+import numpy as np
+
+from conftest import CONFIG_DIR, wait_until
+from feeder import T0_NS, Feed, World, odom_msg, scan_msg
+from geometry import Transform, pose_error, stamp_ns, yaw_of
+
+A = Transform.from_xy_yaw(1.0, 2.0, 0.3)       # odom ← map
+START = (0.5, -0.5, 0.2)                          # true start in map
+STEPS = 200                                       # 20 s at 10 Hz, 39 scans
+
+
+def start_slam(launcher, *params):
+    ros_args = ["--params-file", CONFIG_DIR / "slam_node.yaml",
+                "-p", "initial_pose:=[%r,%r,%r]" % START]
+    for p in params:
+        ros_args += ["-p", p]
+    return launcher.start("slam_node", ros_args=ros_args)
+
+
+def odom_pose(map_pose):
+    return (A * Transform.from_xy_yaw(*map_pose)).xy_yaw()
+
+
+def run_feed(peer, launcher, world, ids=True, extra=None):
+    """Publishes the world's events (odometry in the odom frame) and waits for the estimate
+    at the final stamp. `extra(k, feed)` may publish more after event k."""
+    feed = Feed(peer)
+    feed.wait_matched(launcher.describe)
+    events = world.events(STEPS, ids=ids)
+    for k, ev in enumerate(events):
+        if ev[0] == "odom":
+            _, t, pose, v, w = ev
+            feed.publish("odom", odom_msg(t, odom_pose(pose), v, w))
+        else:
+            _, t, dets = ev
+            feed.publish("scan", scan_msg(t, dets, world))
+        if extra:
+            extra(k, ev, feed)
+    final = events[-1][1]
+    wait_until(lambda: launcher.assert_alive() or any(
+        stamp_ns(m.header.stamp) == final for m in feed.state.msgs), 30,
+        f"slam/state at the final stamp {final}", on_timeout=launcher.describe)
+    wait_until(lambda: any(stamp_ns(m.header.stamp) == final for m in feed.pose.msgs), 10,
+               "slam/pose at the final stamp", on_timeout=launcher.describe)
+    return feed, final
+
+
+def final_msgs(feed, final):
+    state = [m for m in feed.state.msgs if stamp_ns(m.header.stamp) == final][-1]
+    pose = [m for m in feed.pose.msgs if stamp_ns(m.header.stamp) == final][-1]
+    return state, pose
+
+
+def check_pose(world, pose_msg, final, tol_m=0.1, tol_rad=0.03):
+    p = pose_msg.pose.pose
+    est = (p.position.x, p.position.y, yaw_of((p.orientation.x, p.orientation.y,
+                                               p.orientation.z, p.orientation.w)))
+    truth = world.pose_at((final - T0_NS) / 1e9)
+    d, a = pose_error(est, truth)
+    assert pose_msg.header.frame_id == "map"
+    assert d < tol_m and a < tol_rad, f"final pose {est}, truth {truth}: {d:.3f} m, {a:.3f} rad"
+    assert all(math.isfinite(c) for c in pose_msg.pose.covariance)
+
+
+def check_map_to_odom(feed, final):
+    mo = [ts for m in feed.tf.msgs for ts in m.transforms
+          if (ts.header.frame_id, ts.child_frame_id) == ("map", "odom")]
+    assert mo, "slam_node published no map → odom on /tf"
+    last = max(mo, key=lambda ts: stamp_ns(ts.header.stamp))
+    assert stamp_ns(last.header.stamp) == final
+    tr = last.transform
+    got = Transform((tr.translation.x, tr.translation.y, tr.translation.z),
+                    (tr.rotation.x, tr.rotation.y, tr.rotation.z, tr.rotation.w)).xy_yaw()
+    d, a = pose_error(got, A.inverse().xy_yaw())
+    assert d < 0.1 and a < 0.03, f"map → odom {got}, expected {A.inverse().xy_yaw()}"
+
+
+def test_known_ids_estimate(peer, launcher):
+    world = World(start=START)
+    slam = start_slam(launcher)
+    feed, final = run_feed(peer, launcher, world)
+    state, pose = final_msgs(feed, final)
+    check_pose(world, pose, final)
+    truth = {lm.id: (lm.x, lm.y) for lm in world.landmarks}
+    assert sorted(state.landmark_ids) == sorted(truth), f"map IDs {list(state.landmark_ids)}"
+    for l, lid in enumerate(state.landmark_ids):
+        x, y = state.mean[3 + 2 * l], state.mean[4 + 2 * l]
+        e = math.hypot(x - truth[lid][0], y - truth[lid][1])
+        assert e < 0.1, f"landmark {lid} at ({x:.3f}, {y:.3f}), truth {truth[lid]}: {e:.3f} m"
+    check_map_to_odom(feed, final)
+    assert slam.alive()
+
+
+def test_unknown_ids_nearest_neighbour(peer, launcher):
+    """id = −1 everywhere; `-p association:=nearest_neighbour` must build the same map."""
+    world = World(start=START)
+    slam = start_slam(launcher, "association:=nearest_neighbour")
+    feed, final = run_feed(peer, launcher, world, ids=False)
+    state, pose = final_msgs(feed, final)
+    check_pose(world, pose, final)
+    L = len(state.landmark_ids)
+    assert L == len(world.landmarks), f"{L} landmarks mapped: {list(state.landmark_ids)}"
+    assert len(set(state.landmark_ids)) == L and all(i >= 0 for i in state.landmark_ids)
+    est = np.array(state.mean[3:]).reshape(L, 2)
+    used = set()
+    for lm in world.landmarks:
+        d = np.hypot(est[:, 0] - lm.x, est[:, 1] - lm.y)
+        j = int(np.argmin(d))
+        assert d[j] < 0.1, f"no mapped landmark near {lm} (nearest {est[j]}, {d[j]:.3f} m)"
+        assert j not in used, f"two true landmarks share map landmark {j}"
+        used.add(j)
+    check_map_to_odom(feed, final)
+    assert slam.alive()

@@ -1,0 +1,571 @@
+"""sim_node + slam_node as separate processes, observed by rclpy (Fast DDS) and Cyclone DDS.
+
+One run of the lab_yard scenario (32 s simulated, at 8× real time) in the namespace
+/robot1 with the detections topic remapped on both nodes, launched as a user would:
+
+  slam_node --ros-args -r __ns:=/robot1 -r landmark_detections:=sensors/landmarks \
+      --params-file config/slam_node.yaml --params-file <lab_yard filter section> \
+      -p use_sim_time:=true
+  sim_node --ros-args -r __ns:=/robot1 -r landmark_detections:=sensors/landmarks \
+      --params-file config/sim_node.yaml -p scenario:=lab_yard -p speed:=8.0 \
+      -p min_subscribers:=2
+
+Every output is recorded from before the start (rclpy subscribes first; the simulator waits
+for 2 subscribers, slam_node and this observer), then each test checks one aspect of the
+recording. The last test stops the nodes with SIGINT and checks they leave cleanly.
+"""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import (CONFIG_DIR, Launcher, RosPeer, new_domain, qos_clock, qos_latched,
+                      qos_reliable, wait_until)
+from cyclone_peer import CyclonePeer
+from cyclone_types import PoseWithCovarianceStamped as CycPose
+from geometry import (POSE_XY_YAW, POSE_Z_ROLL_PITCH, Transform, asymmetry, is_psd,
+                      pose_cov_blocks, pose_error, quat_norm, slam_state_covariance,
+                      stamp_ns, tilt_of, yaw_of)
+
+NS = "/robot1"
+DETECTIONS = f"{NS}/sensors/landmarks"
+SCENARIO = "lab_yard"
+SPEED = 8.0
+
+T = {  # topic -> (ROS type name, python type import path)
+    f"{NS}/odom": ("nav_msgs/msg/Odometry", "nav_msgs.msg.Odometry"),
+    DETECTIONS: ("mrpt_msgs/msg/ObservationRangeBearing", "mrpt_msgs.msg.ObservationRangeBearing"),
+    f"{NS}/ground_truth/pose": ("geometry_msgs/msg/PoseStamped", "geometry_msgs.msg.PoseStamped"),
+    f"{NS}/ground_truth/landmarks": ("visualization_msgs/msg/MarkerArray",
+                                     "visualization_msgs.msg.MarkerArray"),
+    "/tf": ("tf2_msgs/msg/TFMessage", "tf2_msgs.msg.TFMessage"),
+    "/clock": ("rosgraph_msgs/msg/Clock", "rosgraph_msgs.msg.Clock"),
+    f"{NS}/slam/pose": ("geometry_msgs/msg/PoseWithCovarianceStamped",
+                        "geometry_msgs.msg.PoseWithCovarianceStamped"),
+    f"{NS}/slam/path": ("nav_msgs/msg/Path", "nav_msgs.msg.Path"),
+    f"{NS}/slam/landmarks": ("visualization_msgs/msg/MarkerArray",
+                             "visualization_msgs.msg.MarkerArray"),
+    f"{NS}/slam/state": ("ekf_slam_msgs/msg/SlamState", "ekf_slam_msgs.msg.SlamState"),
+    f"{NS}/evaluation": ("ekf_slam_msgs/msg/EvaluationState", "ekf_slam_msgs.msg.EvaluationState"),
+    "/rosout": ("rcl_interfaces/msg/Log", "rcl_interfaces.msg.Log"),
+}
+LATCHED = {f"{NS}/ground_truth/landmarks"}
+
+
+def msg_type(path):
+    mod, name = path.rsplit(".", 1)
+    return getattr(__import__(mod, fromlist=[name]), name)
+
+
+def load_scenario():
+    with open(CONFIG_DIR / "scenarios" / f"{SCENARIO}.yaml") as f:
+        return yaml.safe_load(f)
+
+
+class PairRun:
+    """Recorded outputs of one sim_node + slam_node run."""
+
+    def __init__(self, tmp_dir):
+        self.scenario = load_scenario()
+        sim = self.scenario["simulation"]
+        self.dt_ns = round(sim["dt_s"] * 1e9)
+        self.steps = round(sim["duration_s"] / sim["dt_s"])
+        self.final_ns = self.steps * self.dt_ns
+        self.truth_landmarks = {lm["id"]: (lm["x_m"], lm["y_m"]) for lm in sim["landmarks"]}
+        self.domain = new_domain()
+        self.launcher = Launcher(self.domain, tmp_dir)
+        self.peer = RosPeer(self.domain, "interop_observer")
+        self.cyclone = CyclonePeer(self.domain)
+        self.rec = {}
+        for topic, (_, path) in T.items():
+            if topic == "/clock":
+                qos = qos_clock()
+            elif topic == "/tf":
+                qos = qos_reliable(100)
+            elif topic in LATCHED:
+                qos = qos_latched(1)
+            else:
+                qos = qos_reliable(1000)
+            self.rec[topic] = self.peer.record(msg_type(path), topic, qos)
+        self.cyc_pose = self.cyclone.reader(f"rt{NS}/slam/pose", CycPose, depth=1000)
+
+        ip = sim["initial_pose"]
+        slam_params = dict(self.scenario["filter"])
+        slam_params["initial_pose"] = [ip["x_m"], ip["y_m"], ip["theta_rad"]]
+        params_file = tmp_dir / "slam_lab_yard.yaml"
+        params_file.write_text(yaml.safe_dump({"slam_node": {"ros__parameters": slam_params}}))
+        remap = ["-r", f"__ns:={NS}", "-r", "landmark_detections:=sensors/landmarks"]
+        self.slam = self.launcher.start("slam_node", ros_args=[
+            *remap, "--params-file", CONFIG_DIR / "slam_node.yaml", "--params-file", params_file,
+            "-p", "use_sim_time:=true"])
+        # slam_node's outputs must be matched before the simulator starts; the simulator
+        # itself waits for its two subscribers (slam_node and us).
+        for topic in (f"{NS}/slam/pose", f"{NS}/slam/path", f"{NS}/slam/state",
+                      f"{NS}/slam/landmarks"):
+            self.wait_pub(topic)
+        self.sim = self.launcher.start("sim_node", ros_args=[
+            *remap, "--params-file", CONFIG_DIR / "sim_node.yaml", "-p", f"scenario:={SCENARIO}",
+            "-p", f"speed:={SPEED}", "-p", "min_subscribers:=2"])
+        self.wait_pub(f"{NS}/odom")
+        # The run: every step's odometry, and a slam/pose at the final stamp.
+        wait_until(lambda: self._alive() and len(self.rec[f"{NS}/odom"]) >= self.steps + 1
+                   and any(stamp_ns(m.header.stamp) >= self.final_ns
+                           for m in self.rec[f"{NS}/slam/pose"].msgs),
+                   60 + self.steps * sim["dt_s"] / SPEED,
+                   f"the {self.steps}-step run (odom + slam/pose up to t = {self.final_ns / 1e9} s)",
+                   poll=0.1, on_timeout=self.describe)
+        # Let the rate-limited outputs (path, map, state, evaluation) catch up.
+        wait_until(lambda: self._latest(f"{NS}/slam/state") >= self.final_ns
+                   and self._latest(f"{NS}/evaluation") >= self.final_ns
+                   and self._latest(f"{NS}/slam/path") >= self.final_ns, 15,
+                   "slam/state, slam/path and evaluation at the final stamp", poll=0.1,
+                   on_timeout=self.describe)
+        self.graph = self.peer.topic_types()
+
+    def _alive(self):
+        self.launcher.assert_alive()
+        return True
+
+    def _latest(self, topic):
+        msgs = self.rec[topic].msgs
+        return max((stamp_ns(m.header.stamp) for m in msgs), default=-1)
+
+    def wait_pub(self, topic, timeout=30):
+        wait_until(lambda: self._alive() and self.peer.node.count_publishers(topic) > 0,
+                   timeout, f"a publisher on {topic}", poll=0.05, on_timeout=self.describe)
+
+    def describe(self):
+        counts = {t: len(r) for t, r in self.rec.items()}
+        return f"\nrecorded: {counts}{self.launcher.describe()}"
+
+    def msgs(self, topic):
+        return self.rec[topic].msgs
+
+    def by_stamp(self, topic):
+        return {stamp_ns(m.header.stamp): m for m in self.msgs(topic)}
+
+    def close(self):
+        self.launcher.stop_all()
+        self.cyclone.close()
+        self.peer.close()
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    r = None
+    try:
+        r = PairRun(tmp_path_factory.mktemp("pair"))
+        yield r
+    finally:
+        if r is not None:
+            r.close()
+
+
+def fail_with(run, msg):
+    return msg + run.describe()
+
+
+# --------------------------------------------------------------------------- graph
+def test_advertised_types_are_the_standard_ones(run):
+    """Every topic carries exactly its standard ROS 2 type (what `ros2 topic echo` needs)."""
+    graph = run.graph
+    wrong = {}
+    for topic, (ros_type, _) in T.items():
+        types = graph.get(topic)
+        if types != [ros_type]:
+            wrong[topic] = types
+    assert not wrong, fail_with(run, f"topics without exactly their standard type: {wrong}\n"
+                                     f"graph: {graph}")
+    assert f"{NS}/landmark_detections" not in graph, "remap of landmark_detections ignored"
+
+
+def test_publishers_are_our_nodes(run):
+    """The publishers of each output are the expected nodes, with the standard type."""
+    node = run.peer.node
+    expect = {
+        f"{NS}/odom": {"sim_node"}, DETECTIONS: {"sim_node"},
+        f"{NS}/ground_truth/pose": {"sim_node"}, f"{NS}/ground_truth/landmarks": {"sim_node"},
+        f"{NS}/slam/pose": {"slam_node"}, f"{NS}/slam/path": {"slam_node"},
+        f"{NS}/slam/landmarks": {"slam_node"}, f"{NS}/slam/state": {"slam_node"},
+        f"{NS}/evaluation": {"evaluator"}, "/tf": {"sim_node", "slam_node"},
+        "/clock": {"sim_node"},
+    }
+    problems = []
+    for topic, names in expect.items():
+        infos = node.get_publishers_info_by_topic(topic)
+        got = {(i.node_name, i.node_namespace) for i in infos}
+        if got != {(n, NS) for n in names}:
+            problems.append(f"{topic}: publishers {sorted(got)}, expected {sorted(names)} in {NS}")
+        for i in infos:
+            if i.topic_type != T[topic][0]:
+                problems.append(f"{topic}: {i.node_name} publishes {i.topic_type}")
+    names = set(node.get_node_names_and_namespaces())
+    for n in ("slam_node", "sim_node", "evaluator"):
+        if (n, NS) not in names:
+            problems.append(f"node {NS}/{n} not in the graph ({sorted(names)})")
+    assert not problems, fail_with(run, "\n".join(problems))
+
+
+# --------------------------------------------------------------------------- sim_node
+def test_odometry(run):
+    msgs = run.msgs(f"{NS}/odom")
+    assert len(msgs) == run.steps + 1, f"{len(msgs)} odometry messages, expected {run.steps + 1}"
+    stamps = [stamp_ns(m.header.stamp) for m in msgs]
+    assert stamps == [k * run.dt_ns for k in range(run.steps + 1)], "odom stamps are not k·dt"
+    for m in msgs:
+        assert (m.header.frame_id, m.child_frame_id) == ("odom", "base_link")
+        q = m.pose.pose.orientation
+        assert math.isclose(quat_norm((q.x, q.y, q.z, q.w)), 1.0, abs_tol=1e-9)
+        for cov in (m.pose.covariance, m.twist.covariance):
+            c = np.asarray(cov).reshape(6, 6)
+            assert asymmetry(c) < 1e-12 and is_psd(c)
+    moving = msgs[1:]
+    assert all(np.asarray(m.pose.covariance).reshape(6, 6)[np.ix_(POSE_XY_YAW, POSE_XY_YAW)]
+               .trace() > 0 for m in moving), "odom pose covariance not filled"
+    assert all(m.twist.covariance[0] > 0 and m.twist.covariance[35] > 0 for m in moving), \
+        "odom twist covariance not filled"
+    v = run.scenario["simulation"]["controls"]["constant"]["v_mps"]
+    mean_v = float(np.mean([m.twist.twist.linear.x for m in moving]))
+    assert abs(mean_v - v) < 0.1, f"mean measured speed {mean_v}, commanded {v}"
+
+
+def test_detections(run):
+    msgs = run.msgs(DETECTIONS)
+    sim = run.scenario["simulation"]
+    expected_scans = round(sim["duration_s"] / sim["sensor"]["period_s"])
+    assert len(msgs) == expected_scans, f"{len(msgs)} scans, expected {expected_scans}"
+    n = 0
+    for m in msgs:
+        assert m.header.frame_id == "base_link"
+        assert stamp_ns(m.header.stamp) % run.dt_ns == 0
+        assert math.isclose(m.sensor_std_range, sim["sensor"]["noise_std"]["range_m"])
+        assert math.isclose(m.sensor_std_yaw, sim["sensor"]["noise_std"]["bearing_rad"])
+        assert math.isclose(m.max_sensor_distance, sim["sensor"]["max_range_m"])
+        assert m.sensor_pose_on_robot.orientation.w == 1.0
+        for d in m.sensed_data:
+            assert d.id in run.truth_landmarks, f"unknown landmark id {d.id}"
+            assert 0.0 <= d.range and -math.pi <= d.yaw <= math.pi
+            n += 1
+    assert n >= 20, f"only {n} detections in the whole run"
+
+
+def test_ground_truth_pose(run):
+    msgs = run.msgs(f"{NS}/ground_truth/pose")
+    assert len(msgs) >= run.steps
+    ip = run.scenario["simulation"]["initial_pose"]
+    first = run.by_stamp(f"{NS}/ground_truth/pose").get(0)
+    for m in msgs:
+        assert m.header.frame_id == "map"
+    if first is not None:
+        p = first.pose
+        q = p.orientation
+        assert pose_error((p.position.x, p.position.y, yaw_of((q.x, q.y, q.z, q.w))),
+                          (ip["x_m"], ip["y_m"], ip["theta_rad"]))[0] < 1e-9
+
+
+def test_ground_truth_landmarks_late_subscriber(run):
+    """A subscriber that joins after the run still gets the latched true landmarks."""
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    late = run.peer.record(MarkerArray, f"{NS}/ground_truth/landmarks", qos_latched(1))
+    wait_until(lambda: len(late) > 0, 15, "the latched ground_truth/landmarks",
+               on_timeout=run.describe)
+    m = late.last
+    spheres = [k for k in m.markers if k.type == Marker.SPHERE_LIST]
+    assert len(spheres) == 1 and spheres[0].ns == "ground_truth"
+    pts = {(round(p.x, 6), round(p.y, 6)) for p in spheres[0].points}
+    assert pts == {(round(x, 6), round(y, 6)) for x, y in run.truth_landmarks.values()}
+    labels = [k for k in m.markers if k.type == Marker.TEXT_VIEW_FACING]
+    assert len(labels) == len(run.truth_landmarks)
+    assert len({(k.ns, k.id) for k in m.markers}) == len(m.markers), "duplicate (ns, id)"
+    assert all(k.header.frame_id == "map" for k in m.markers)
+
+
+def test_clock(run):
+    msgs = run.msgs("/clock")
+    assert len(msgs) >= 2, fail_with(run, f"{len(msgs)} /clock messages")
+    t = [stamp_ns(m.clock) for m in msgs]
+    assert all(b >= a for a, b in zip(t, t[1:])), "/clock went backwards"
+    assert t[-1] > t[0] and t[-1] <= run.final_ns
+    assert t[-1] >= run.final_ns * 0.5, f"/clock stopped at {t[-1] / 1e9} s"
+
+
+# --------------------------------------------------------------------------- TF
+def tf_edges(run):
+    edges = {}
+    for m in run.msgs("/tf"):
+        for ts in m.transforms:
+            tr = Transform((ts.transform.translation.x, ts.transform.translation.y,
+                            ts.transform.translation.z),
+                           (ts.transform.rotation.x, ts.transform.rotation.y,
+                            ts.transform.rotation.z, ts.transform.rotation.w))
+            edges.setdefault((ts.header.frame_id, ts.child_frame_id), {})[
+                stamp_ns(ts.header.stamp)] = tr
+    return edges
+
+
+def test_tf_tree_map_odom_base_link(run):
+    edges = tf_edges(run)
+    assert ("map", "odom") in edges, f"no map → odom on /tf (edges: {sorted(edges)})"
+    assert ("odom", "base_link") in edges, f"no odom → base_link on /tf (edges: {sorted(edges)})"
+    parents = {}
+    for parent, child in edges:
+        parents.setdefault(child, set()).add(parent)
+    multi = {c: p for c, p in parents.items() if len(p) > 1}
+    assert not multi, f"frames with more than one parent (not a tree): {multi}"
+    assert all(not f.startswith("/") for e in edges for f in e), "frame ids with a leading /"
+    # REP-105: map → odom ∘ odom → base_link is the SLAM estimate of map → base_link.
+    poses = run.by_stamp(f"{NS}/slam/pose")
+    mo, ob = edges[("map", "odom")], edges[("odom", "base_link")]
+    common = sorted(set(mo) & set(ob) & set(poses))
+    assert len(common) >= 10, (f"only {len(common)} stamps with map→odom, odom→base_link and "
+                               f"slam/pose (map→odom stamps {sorted(mo)[:5]}…, "
+                               f"odom→base_link {sorted(ob)[:5]}…)")
+    worst = 0.0
+    for s in common:
+        composed = (mo[s] * ob[s]).xy_yaw()
+        p = poses[s].pose.pose
+        est = (p.position.x, p.position.y, yaw_of((p.orientation.x, p.orientation.y,
+                                                  p.orientation.z, p.orientation.w)))
+        d, a = pose_error(composed, est)
+        worst = max(worst, d, a)
+        assert tilt_of(mo[s].q) < 1e-9 and abs(mo[s].t[2]) < 1e-9
+    assert worst < 1e-6, f"map→odom·odom→base_link differs from slam/pose by {worst}"
+    # odom → base_link is the odometry pose.
+    odom = run.by_stamp(f"{NS}/odom")
+    for s, tr in ob.items():
+        if s in odom:
+            p = odom[s].pose.pose
+            d, a = pose_error(tr.xy_yaw(), (p.position.x, p.position.y,
+                                            yaw_of((p.orientation.x, p.orientation.y,
+                                                    p.orientation.z, p.orientation.w))))
+            assert d < 1e-9 and a < 1e-9, f"/tf odom→base_link ≠ odom pose at {s}"
+
+
+# --------------------------------------------------------------------------- slam_node
+def test_slam_pose_covariance_layout(run):
+    msgs = run.msgs(f"{NS}/slam/pose")
+    assert len(msgs) >= run.steps // 2, f"only {len(msgs)} slam/pose messages"
+    grew = False
+    for m in msgs:
+        assert m.header.frame_id == "map"
+        q = m.pose.pose.orientation
+        assert math.isclose(quat_norm((q.x, q.y, q.z, q.w)), 1.0, abs_tol=1e-9)
+        assert tilt_of((q.x, q.y, q.z, q.w)) < 1e-9 and m.pose.pose.position.z == 0.0
+        full, p3 = pose_cov_blocks(m.pose.covariance)
+        assert np.all(np.isfinite(full))
+        assert asymmetry(full) < 1e-12, f"slam/pose covariance not symmetric:\n{full}"
+        assert is_psd(full) and is_psd(p3), f"slam/pose covariance not PSD:\n{full}"
+        cross = full[np.ix_(POSE_XY_YAW, POSE_Z_ROLL_PITCH)]
+        assert np.all(cross == 0.0), f"x/y/θ correlated with z/roll/pitch:\n{full}"
+        grew |= p3[0, 0] > 0 and p3[1, 1] > 0 and p3[2, 2] > 0
+    assert grew, "the x/y/θ variances never became positive (block not at rows 0, 1, 5?)"
+    stamps = [stamp_ns(m.header.stamp) for m in msgs]
+    assert all(b > a for a, b in zip(stamps, stamps[1:])), "slam/pose stamps not increasing"
+
+
+def test_slam_pose_near_truth(run):
+    truth = run.by_stamp(f"{NS}/ground_truth/pose")
+    poses = run.by_stamp(f"{NS}/slam/pose")
+    common = sorted(set(truth) & set(poses))
+    assert common, "no slam/pose stamp matches a ground_truth/pose stamp"
+    worst = 0.0
+    for s in common:
+        a, b = poses[s].pose.pose, truth[s].pose
+        d, h = pose_error((a.position.x, a.position.y, yaw_of((a.orientation.x, a.orientation.y,
+                                                                a.orientation.z, a.orientation.w))),
+                          (b.position.x, b.position.y, yaw_of((b.orientation.x, b.orientation.y,
+                                                                b.orientation.z, b.orientation.w))))
+        worst = max(worst, d)
+        assert h < math.radians(20), f"heading error {math.degrees(h):.1f}° at {s / 1e9} s"
+    assert worst < 1.0, f"position error up to {worst:.2f} m"
+
+
+def test_slam_path_growth(run):
+    msgs = run.msgs(f"{NS}/slam/path")
+    assert len(msgs) >= 3, f"only {len(msgs)} slam/path messages"
+    lengths = [len(m.poses) for m in msgs]
+    assert all(b >= a for a, b in zip(lengths, lengths[1:])), f"path shrank: {lengths}"
+    assert lengths[-1] > lengths[0]
+    header_stamps = [stamp_ns(m.header.stamp) for m in msgs]
+    assert all(b >= a for a, b in zip(header_stamps, header_stamps[1:]))
+    poses = run.by_stamp(f"{NS}/slam/pose")
+    for m in msgs:
+        assert m.header.frame_id == "map"
+        st = [stamp_ns(p.header.stamp) for p in m.poses]
+        assert all(b > a for a, b in zip(st, st[1:])), "path stamps not increasing"
+        assert all(p.header.frame_id == "map" for p in m.poses)
+        if st:
+            assert stamp_ns(m.header.stamp) == st[-1]
+    last = msgs[-1]
+    assert stamp_ns(last.header.stamp) == run.final_ns
+    matched = 0
+    for p in last.poses:
+        s = stamp_ns(p.header.stamp)
+        if s in poses:
+            q = poses[s].pose.pose.position
+            assert math.hypot(q.x - p.pose.position.x, q.y - p.pose.position.y) < 1e-9
+            matched += 1
+    assert matched >= len(last.poses) // 2
+
+
+def test_slam_state_consistency(run):
+    from ekf_slam_msgs.msg import SlamState
+
+    msgs = run.msgs(f"{NS}/slam/state")
+    assert len(msgs) >= 3
+    poses = run.by_stamp(f"{NS}/slam/pose")
+    compared = 0
+    for m in msgs:
+        L = len(m.landmark_ids)
+        assert m.header.frame_id == "map"
+        assert len(m.mean) == 3 + 2 * L, f"len(mean) = {len(m.mean)} with {L} landmarks"
+        assert len(set(m.landmark_ids)) == L, "duplicate landmark IDs"
+        assert set(m.landmark_ids) <= set(run.truth_landmarks), m.landmark_ids
+        assert m.covariance_layout == (SlamState.COVARIANCE_FULL if L <= 50
+                                       else SlamState.COVARIANCE_BLOCKS)
+        p = slam_state_covariance(m.covariance_layout, m.covariance, L)
+        assert np.all(np.isfinite(m.mean))
+        assert asymmetry(p) < 1e-9 and is_psd(p), "SlamState covariance not symmetric PSD"
+        s = stamp_ns(m.header.stamp)
+        if s in poses:
+            pm = poses[s].pose.pose
+            pose = (pm.position.x, pm.position.y, yaw_of((pm.orientation.x, pm.orientation.y,
+                                                          pm.orientation.z, pm.orientation.w)))
+            d, a = pose_error(pose, tuple(m.mean[:3]))
+            assert d < 1e-9 and a < 1e-9, "slam/state mean ≠ slam/pose at the same stamp"
+            _, p3 = pose_cov_blocks(poses[s].pose.covariance)
+            assert np.allclose(p3, p[:3, :3], rtol=1e-12, atol=1e-15), \
+                "slam/state robot covariance ≠ slam/pose x/y/θ block"
+            compared += 1
+    assert compared >= 1, "no slam/state stamp matches a slam/pose stamp"
+    final = msgs[-1]
+    assert sorted(final.landmark_ids) == sorted(run.truth_landmarks), \
+        f"final map has {sorted(final.landmark_ids)}"
+    for l, lid in enumerate(final.landmark_ids):
+        x, y = final.mean[3 + 2 * l], final.mean[4 + 2 * l]
+        tx, ty = run.truth_landmarks[lid]
+        assert math.hypot(x - tx, y - ty) < 1.0, f"landmark {lid} at ({x:.2f}, {y:.2f})"
+
+
+def test_slam_landmark_markers(run):
+    from visualization_msgs.msg import Marker
+
+    msgs = run.msgs(f"{NS}/slam/landmarks")
+    assert len(msgs) >= 3
+    states = run.by_stamp(f"{NS}/slam/state")
+    checked = 0
+    for m in msgs:
+        mk = [k for k in m.markers if k.action != Marker.DELETEALL]
+        assert all(k.action == Marker.ADD for k in mk)
+        assert all(k.header.frame_id == "map" for k in m.markers)
+        by_ns = {}
+        for k in mk:
+            by_ns.setdefault(k.ns, []).append(k)
+        if not mk:
+            continue
+        assert set(by_ns) == {"landmark_means", "landmark_ellipses", "landmark_labels"}, \
+            f"marker namespaces {sorted(by_ns)}"
+        (means,), (ell,) = by_ns["landmark_means"], by_ns["landmark_ellipses"]
+        labels = by_ns["landmark_labels"]
+        assert means.type == Marker.SPHERE_LIST and ell.type == Marker.LINE_LIST
+        L = len(means.points)
+        assert L > 0 and len(labels) == min(L, 100)
+        assert all(k.type == Marker.TEXT_VIEW_FACING for k in labels)
+        assert len(ell.points) % (2 * L) == 0 and len(ell.points) >= 16 * L
+        assert len({k.id for k in labels}) == len(labels)
+        assert means.scale.x > 0 and means.color.a > 0 and ell.scale.x > 0 and ell.color.a > 0
+        s = stamp_ns(means.header.stamp)
+        st = states.get(s)
+        if st is not None:
+            assert len(st.landmark_ids) == L
+            assert sorted(k.text for k in labels) == sorted(str(i) for i in st.landmark_ids)
+            for l in range(L):
+                assert math.isclose(means.points[l].x, st.mean[3 + 2 * l], abs_tol=1e-9)
+                assert math.isclose(means.points[l].y, st.mean[4 + 2 * l], abs_tol=1e-9)
+            # Each ellipse is centred on its mean.
+            per = len(ell.points) // L
+            for l in range(L):
+                pts = ell.points[l * per:(l + 1) * per]
+                cx = float(np.mean([p.x for p in pts]))
+                cy = float(np.mean([p.y for p in pts]))
+                assert math.hypot(cx - means.points[l].x, cy - means.points[l].y) < 1e-6
+            checked += 1
+    assert checked >= 1, "no slam/landmarks stamp matches a slam/state stamp"
+    final = [k for k in msgs[-1].markers if k.ns == "landmark_means"]
+    assert final and len(final[0].points) == len(run.truth_landmarks)
+
+
+# --------------------------------------------------------------------------- evaluator
+def test_evaluation(run):
+    msgs = run.msgs(f"{NS}/evaluation")
+    assert len(msgs) >= 3
+    truth = run.by_stamp(f"{NS}/ground_truth/pose")
+    poses = run.by_stamp(f"{NS}/slam/pose")
+    compared = 0
+    for m in msgs:
+        assert m.header.frame_id == "map"
+        vals = (m.position_error_m, m.heading_error_rad, m.map_rms_m, m.pose_nees)
+        assert all(math.isfinite(v) for v in vals[:2] + vals[3:]), vals
+        assert m.landmarks_total == len(run.truth_landmarks)
+        assert m.landmarks_mapped <= m.landmarks_total
+        assert m.wrong_associations == 0
+        assert -math.pi < m.heading_error_rad <= math.pi
+        s = stamp_ns(m.header.stamp)
+        if s in truth and s in poses:
+            a, b = poses[s].pose.pose.position, truth[s].pose.position
+            assert math.isclose(m.position_error_m, math.hypot(a.x - b.x, a.y - b.y),
+                                rel_tol=1e-6, abs_tol=1e-9)
+            compared += 1
+    assert compared >= 1
+    assert msgs[-1].landmarks_mapped == len(run.truth_landmarks)
+    assert math.isfinite(msgs[-1].map_rms_m) and msgs[-1].map_rms_m < 1.0
+
+
+def test_rosout_from_both_nodes(run):
+    names = {m.name for m in run.msgs("/rosout")}
+    for n in ("slam_node", "sim_node"):
+        assert any(x.split(".")[-1] == n for x in names), \
+            fail_with(run, f"no /rosout message from {n} (loggers seen: {sorted(names)})")
+    assert "robot1.slam_node" in names, f"slam_node's logger name: {sorted(names)}"
+
+
+# --------------------------------------------------------------------------- Cyclone DDS
+def test_cyclone_peer_receives_slam_pose(run):
+    """A plain Cyclone DDS reader on rt/robot1/slam/pose gets the same poses as rclpy."""
+    wait_until(lambda: len(run.cyc_pose) > 0, 10, "Cyclone samples on rt/robot1/slam/pose",
+               on_timeout=run.describe)
+    rclpy_by_stamp = run.by_stamp(f"{NS}/slam/pose")
+    samples = run.cyc_pose.samples
+    assert len(samples) >= len(rclpy_by_stamp) // 2, \
+        f"Cyclone got {len(samples)} poses, rclpy {len(rclpy_by_stamp)}"
+    same = 0
+    for s in samples:
+        assert s.header.frame_id == "map"
+        k = s.header.stamp.sec * 1_000_000_000 + s.header.stamp.nanosec
+        r = rclpy_by_stamp.get(k)
+        if r is None:
+            continue
+        p, q = s.pose.pose, r.pose.pose
+        assert (p.position.x, p.position.y, p.position.z) == (q.position.x, q.position.y,
+                                                              q.position.z)
+        assert (p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w) == (
+            q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w)
+        assert list(s.pose.covariance) == list(r.pose.covariance)
+        same += 1
+    assert same >= len(samples) // 2
+    assert any(s.header.stamp.sec * 1_000_000_000 + s.header.stamp.nanosec == run.final_ns
+               for s in samples), "Cyclone did not get the final pose"
+
+
+# --------------------------------------------------------------------------- shutdown
+def test_sigint_ends_both_nodes_cleanly(run):
+    """SIGINT (Ctrl-C, launch) ends each node with status 0, and peers see it leave."""
+    node = run.peer.node
+    for proc, names in ((run.sim, ("sim_node", "evaluator")), (run.slam, ("slam_node",))):
+        code = proc.stop(timeout=10)
+        assert code == 0, fail_with(run, f"{proc.name} exited with {code} after SIGINT")
+        wait_until(lambda: not any((n, NS) in node.get_node_names_and_namespaces()
+                                   for n in names), 15,
+                   f"{names} to leave the ROS graph after SIGINT")
