@@ -1,1 +1,31 @@
-//! placeholder
+//! `ekf_slam`: scenario loading, the offline runner and its reports, plots, the
+//! handout's experiments and the benchmark command behind the `ekf-slam` binary.
+//!
+//! * [`scenario`] — scenario YAML (`simulation` + `filter` sections) with key-path errors;
+//! * [`adapter`] — the one conversion of simulator outputs to filter inputs (shared with
+//!   the ROS nodes) and of filter outputs to evaluator inputs;
+//! * [`runner`] — one simulated run fed to EKF-SLAM and the odometry-only baseline;
+//! * [`monte_carlo`] — runs over seeds `seed, seed + 1, …`, average NEES and its band;
+//! * [`report`] — the `--json` object, the comparison table, per-step CSV;
+//! * [`output`] — the files of `ekf-slam run` (CSV, SVG, JSON);
+//! * [`plot`] — SVG figures (map with 95 % ellipses, errors with ±3σ, NEES with band);
+//! * [`experiments`] — the handout's Questions 1–3 and their markdown report;
+//! * [`bench`] — timings of prediction, scan update and the reference pass.
+//!
+//! ```no_run
+//! use ekf_slam::{monte_carlo, report::RunReport, scenario::Scenario};
+//! let s = Scenario::load_arg("lab_yard").unwrap();
+//! let mc = monte_carlo::run(&s, s.seed, 50, 2, &|| {}).unwrap();
+//! println!("{}", RunReport::from_monte_carlo(&mc).to_json());
+//! ```
+#![warn(missing_docs)]
+
+pub mod adapter;
+// pub mod bench;
+pub mod experiments;
+pub mod monte_carlo;
+pub mod output;
+pub mod plot;
+pub mod report;
+pub mod runner;
+pub mod scenario;

@@ -1,1 +1,33 @@
-fn main() {}
+//! `ekf-slam`: offline EKF-SLAM runner, experiments and benchmarks.
+//!
+//! Thin dispatch: each subcommand's arguments and implementation live in `cli`.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+
+/// EKF-SLAM for ROS 2: offline runner, experiments of the course handout, benchmarks.
+#[derive(Debug, Parser)]
+#[command(name = "ekf-slam", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run EKF-SLAM and the odometry-only baseline on a scenario.
+    Run(cli::RunArgs),
+    /// Run the handout's Questions 1-3 and write the markdown report.
+    Experiments(cli::ExperimentsArgs),
+    /// Time one prediction, one scan update and the reference pass against map size.
+    Bench(cli::BenchArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Run(args) => cli::run(args),
+        Command::Experiments(args) => cli::experiments(args),
+        Command::Bench(args) => cli::bench(args),
+    }
+}

@@ -1,0 +1,202 @@
+//! The one place where simulator outputs become filter inputs, and filter outputs become
+//! evaluator inputs.
+//!
+//! The offline runner ([`crate::runner`]) and the ROS 2 nodes must feed the filter the
+//! *same* numbers so that a run over DDS reproduces the offline result bit for bit. Both
+//! therefore go through these functions:
+//!
+//! * [`motion_input_from_twist`] — what the slam node computes from a `nav_msgs/Odometry`
+//!   message: `v = twist.twist.linear.x`, `ω = twist.twist.angular.z`, and the prediction
+//!   period `dt_s` (the configured period of the odometry stream, **not** a difference of
+//!   header stamps, whose nanosecond rounding would change the last bits);
+//! * [`motion_input`] — the same from a [`sim_node::Odometry`] (offline);
+//! * [`observations`] — a scan's detections in list order (the order matters: it is the
+//!   order in which nearest-neighbour association claims landmarks, and the index the
+//!   evaluator's association records refer to);
+//! * [`association_records`], [`pose_estimate`], [`landmark_estimates`],
+//!   [`landmark_matching`] — from the filter's outputs to the evaluator's plain data.
+
+use sim_node::evaluator::{
+    AssociationRecord, LandmarkEstimate, LandmarkMatching, Nis, PoseEstimate,
+};
+use sim_node::{Odometry, Scan};
+use slam_node::config::{AssociationMode, MotionModelKind};
+use slam_node::{EkfSlam, FilterConfig, MotionInput, Observation, ObservationOutcome, ScanReport};
+
+/// The filter's prediction input from a measured speed `v_mps`, turn rate `omega_radps`
+/// and period `dt_s`, for the configured motion model.
+///
+/// * [`MotionModelKind::Velocity`]: `Velocity { v_mps, omega_radps, dt_s }` unchanged;
+/// * [`MotionModelKind::Odometry`]: `Odometry { ds_m: v_mps·dt_s, dtheta_rad:
+///   omega_radps·dt_s, dt_s }`.
+///
+/// The simulator computes its `ds_m`/`dtheta_rad` with the same single multiplications,
+/// so a node that receives the twist of a `nav_msgs/Odometry` message and the period
+/// gets bit-identical increments.
+pub fn motion_input_from_twist(
+    v_mps: f64,
+    omega_radps: f64,
+    dt_s: f64,
+    model: MotionModelKind,
+) -> MotionInput {
+    match model {
+        MotionModelKind::Velocity => MotionInput::Velocity {
+            v_mps,
+            omega_radps,
+            dt_s,
+        },
+        MotionModelKind::Odometry => MotionInput::Odometry {
+            ds_m: v_mps * dt_s,
+            dtheta_rad: omega_radps * dt_s,
+            dt_s,
+        },
+    }
+}
+
+/// The filter's prediction input for one simulator step (see [`motion_input_from_twist`]).
+pub fn motion_input(odometry: &Odometry, model: MotionModelKind) -> MotionInput {
+    motion_input_from_twist(odometry.v_mps, odometry.omega_radps, odometry.dt_s, model)
+}
+
+/// The filter's observations of a scan, one per detection, in detection order.
+pub fn observations(scan: &Scan) -> Vec<Observation> {
+    scan.detections
+        .iter()
+        .map(|d| Observation {
+            range_m: d.range_m,
+            bearing_rad: d.bearing_rad,
+            id: d.id,
+        })
+        .collect()
+}
+
+/// The evaluator's association records of one scan update: detection `i` → the map
+/// landmark it initialized or updated; rejected and ignored detections get `map_id:
+/// None`.
+pub fn association_records(report: &ScanReport) -> Vec<AssociationRecord> {
+    report
+        .outcomes
+        .iter()
+        .enumerate()
+        .map(|(i, o)| match *o {
+            ObservationOutcome::Updated { landmark_id } => AssociationRecord {
+                detection_index: i,
+                map_id: Some(landmark_id),
+                initialized: false,
+            },
+            ObservationOutcome::Initialized { landmark_id } => AssociationRecord {
+                detection_index: i,
+                map_id: Some(landmark_id),
+                initialized: true,
+            },
+            ObservationOutcome::Ignored { .. } | ObservationOutcome::Rejected { .. } => {
+                AssociationRecord {
+                    detection_index: i,
+                    map_id: None,
+                    initialized: false,
+                }
+            }
+        })
+        .collect()
+}
+
+/// The update's NIS for the evaluator, when anything was fused.
+pub fn nis(report: &ScanReport) -> Option<Nis> {
+    report.nis.filter(|_| report.nis_dof > 0).map(|value| Nis {
+        value,
+        dof: report.nis_dof,
+    })
+}
+
+/// The filter's pose and pose covariance for the evaluator.
+pub fn pose_estimate(filter: &EkfSlam) -> PoseEstimate {
+    let p = filter.pose_covariance();
+    PoseEstimate {
+        pose: filter.pose(),
+        covariance: std::array::from_fn(|i| std::array::from_fn(|j| p[(i, j)])),
+    }
+}
+
+/// The filter's map for the evaluator, in state order.
+pub fn landmark_estimates(filter: &EkfSlam) -> Vec<LandmarkEstimate> {
+    filter
+        .landmarks()
+        .map(|l| LandmarkEstimate {
+            map_id: l.id,
+            x_m: l.x_m,
+            y_m: l.y_m,
+            covariance: [
+                [l.covariance[(0, 0)], l.covariance[(0, 1)]],
+                [l.covariance[(1, 0)], l.covariance[(1, 1)]],
+            ],
+        })
+        .collect()
+}
+
+/// How the evaluator matches map landmarks to truth for this filter configuration:
+/// by ID with known association, by the initializing detection otherwise.
+pub fn landmark_matching(config: &FilterConfig) -> LandmarkMatching {
+    match config.association {
+        AssociationMode::Known => LandmarkMatching::KnownIds,
+        AssociationMode::NearestNeighbour => LandmarkMatching::ByInitialization,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use slam_node::filter::RejectReason;
+
+    #[test]
+    fn odometry_increments_match_the_simulator_bit_for_bit() {
+        let s = crate::scenario::Scenario::load_arg("lab_yard").unwrap();
+        let sim = sim_node::Simulator::new(&s.simulation, s.seed).unwrap();
+        for step in sim {
+            let o = step.odometry;
+            match motion_input(&o, MotionModelKind::Odometry) {
+                MotionInput::Odometry {
+                    ds_m,
+                    dtheta_rad,
+                    dt_s,
+                } => {
+                    assert_eq!(ds_m.to_bits(), o.ds_m.to_bits());
+                    assert_eq!(dtheta_rad.to_bits(), o.dtheta_rad.to_bits());
+                    assert_eq!(dt_s.to_bits(), o.dt_s.to_bits());
+                }
+                other => panic!("{other:?}"),
+            }
+            assert_eq!(
+                motion_input(&o, MotionModelKind::Velocity),
+                MotionInput::Velocity {
+                    v_mps: o.v_mps,
+                    omega_radps: o.omega_radps,
+                    dt_s: o.dt_s
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn records_follow_outcomes() {
+        let report = ScanReport {
+            outcomes: vec![
+                ObservationOutcome::Initialized { landmark_id: 4 },
+                ObservationOutcome::Updated { landmark_id: 2 },
+                ObservationOutcome::Ignored { landmark_id: 1 },
+                ObservationOutcome::Rejected {
+                    reason: RejectReason::NonFinite,
+                },
+            ],
+            nis: Some(1.5),
+            nis_dof: 2,
+        };
+        let r = association_records(&report);
+        assert_eq!(r.len(), 4);
+        assert_eq!((r[0].map_id, r[0].initialized), (Some(4), true));
+        assert_eq!((r[1].map_id, r[1].initialized), (Some(2), false));
+        assert_eq!(r[2].map_id, None);
+        assert_eq!(r[3].map_id, None);
+        assert!(r.iter().enumerate().all(|(i, x)| x.detection_index == i));
+        assert_eq!(nis(&report), Some(Nis { value: 1.5, dof: 2 }));
+    }
+}

@@ -1,0 +1,149 @@
+//! Arguments and implementations of the `ekf-slam` subcommands (binary only: errors
+//! are `anyhow` with context; the library underneath uses typed errors).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use ekf_slam::monte_carlo::{self, MonteCarlo};
+use ekf_slam::output;
+use ekf_slam::report::{self, RunReport};
+use ekf_slam::runner::Method;
+use ekf_slam::scenario::Scenario;
+
+/// `ekf-slam run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario file, or a bare name looked up in config/scenarios/ (e.g. `lab_yard`).
+    pub scenario: String,
+    /// Seed of the (first) run; default: the scenario's `seed`. Monte Carlo run i uses
+    /// seed + i.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Number of Monte Carlo runs.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub runs: u64,
+    /// Output directory for CSV, SVG and JSON files [default: out/<scenario>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print only the JSON report object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads for the Monte Carlo [default: available cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// `ekf-slam experiments`.
+#[derive(Debug, Args)]
+pub struct ExperimentsArgs {
+    /// Directory of the report (`experiments.md`) and its figures (`figures/`).
+    #[arg(long, default_value = "out/experiments")]
+    pub out: PathBuf,
+    /// Monte Carlo runs per configuration.
+    #[arg(long, default_value_t = ekf_slam::experiments::DEFAULT_RUNS, value_parser = clap::value_parser!(u64).range(2..))]
+    pub runs: u64,
+    /// Worker threads [default: available cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// `ekf-slam bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Map sizes (landmarks), comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "100,500,1000,2000")]
+    pub landmarks: Vec<usize>,
+    /// Print the results as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A progress bar on stderr, drawn only when stderr is a terminal.
+pub fn progress_bar(len: u64, message: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(message.to_string());
+    bar
+}
+
+fn threads(requested: Option<usize>, runs: usize) -> usize {
+    requested
+        .unwrap_or_else(|| monte_carlo::default_threads(runs))
+        .max(1)
+}
+
+/// `ekf-slam run SCENARIO [--seed N] [--runs N] [--out DIR] [--json]`.
+pub fn run(args: RunArgs) -> Result<()> {
+    let scenario = Scenario::load_arg(&args.scenario)?;
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let runs = args.runs as usize;
+    let bar = (runs > 1).then(|| progress_bar(runs as u64, &scenario.name));
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let mc = monte_carlo::run(&scenario, seed, runs, threads(args.threads, runs), &tick)
+        .with_context(|| format!("running scenario `{}`", scenario.name))?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+    let files = output::write_run_files(&out, &mc)
+        .with_context(|| format!("writing the output files to {}", out.display()))?;
+    let report = RunReport::from_monte_carlo(&mc);
+    if args.json {
+        println!("{}", report.to_json());
+    } else {
+        print!("{}", report::text_table(std::slice::from_ref(&report)));
+        print_consistency(&mc);
+        println!("wrote {} files to {}", files.len(), out.display());
+    }
+    Ok(())
+}
+
+fn print_consistency(mc: &MonteCarlo) {
+    let (lo, hi) = mc.nees_band;
+    println!(
+        "\n{} ({}): average pose NEES per step vs 95 % band [{lo:.3}, {hi:.3}]",
+        mc.scenario,
+        output::runs_label(mc)
+    );
+    for m in Method::ALL {
+        let s = mc.method(m);
+        println!(
+            "  {:<14} mean {:>8}  in band {:>6} of {} steps  wrong associations {:.1}",
+            m.label(),
+            report::fmt_opt(s.nees_mean, 3),
+            s.nees_in_band_fraction
+                .map_or_else(|| "–".to_string(), |f| format!("{:.1} %", 100.0 * f)),
+            s.nees_steps,
+            s.mean(|f| f.wrong_associations as f64),
+        );
+    }
+}
+
+/// `ekf-slam experiments [--out DIR] [--runs N]`.
+pub fn experiments(args: ExperimentsArgs) -> Result<()> {
+    let _ = args;
+    anyhow::bail!("not yet")
+}
+
+/// `ekf-slam bench [--landmarks ...] [--json]`.
+pub fn bench(args: BenchArgs) -> Result<()> {
+    let _ = args;
+    anyhow::bail!("not yet")
+}

@@ -1,0 +1,293 @@
+//! Reports of a run or Monte Carlo: the JSON object of `ekf-slam run --json`, the
+//! comparison table, and per-step CSV.
+//!
+//! The JSON object is [`RunReport`]; anything that evaluates a run (the offline runner,
+//! the DDS demo) builds it with [`RunReport::from_monte_carlo`] or field by field and
+//! serializes it with `serde_json`, so the objects are identical:
+//!
+//! ```json
+//! {"scenario": "lab_yard", "runs": 1, "methods": [
+//!   {"method": "ekf_slam", "position_error_m": 0.05, "heading_error_deg": 0.4,
+//!    "map_rms_m": 0.07, "map_size": 4.0, "landmarks_total": 4, "nees_mean": 2.9,
+//!    "nees_in_band_fraction": 0.97, "wrong_associations": 0.0},
+//!   {"method": "odometry_only", …}]}
+//! ```
+//!
+//! Values are those of the final step, averaged over the runs when `runs > 1` (hence
+//! `map_size` and `wrong_associations` are numbers, not integers). `heading_error_deg`
+//! is the absolute final heading error. `map_rms_m` is `null` when no landmark is mapped,
+//! `nees_mean` / `nees_in_band_fraction` when the NEES is never defined; see
+//! [`crate::monte_carlo`] for the NEES definitions (band of the average over `runs`).
+
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+use crate::monte_carlo::{MethodStats, MonteCarlo};
+use crate::runner::{Method, MethodRun};
+
+/// The JSON object of `ekf-slam run --json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Number of Monte Carlo runs (1 for a single run).
+    pub runs: usize,
+    /// `ekf_slam` then `odometry_only`.
+    pub methods: Vec<MethodReport>,
+}
+
+/// One method's line of the report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodReport {
+    /// `ekf_slam` or `odometry_only`.
+    pub method: Method,
+    /// Final position error, m (mean over runs).
+    pub position_error_m: f64,
+    /// Final |heading error|, degrees (mean over runs).
+    pub heading_error_deg: f64,
+    /// Final map RMS over matched landmarks, m (mean over runs where defined).
+    pub map_rms_m: Option<f64>,
+    /// Final number of landmarks in the estimated map (mean over runs).
+    pub map_size: f64,
+    /// Number of truth landmarks N.
+    pub landmarks_total: usize,
+    /// Time average of the (run-averaged) pose NEES.
+    pub nees_mean: Option<f64>,
+    /// Fraction of steps whose run-averaged pose NEES is inside the 95 % band.
+    pub nees_in_band_fraction: Option<f64>,
+    /// Wrong associations over the run (mean over runs).
+    pub wrong_associations: f64,
+}
+
+impl MethodReport {
+    /// The report line of one method of a Monte Carlo.
+    pub fn from_stats(s: &MethodStats) -> MethodReport {
+        MethodReport {
+            method: s.method,
+            position_error_m: s.mean(|f| f.position_error_m),
+            heading_error_deg: s.mean(|f| f.heading_error_abs_deg),
+            map_rms_m: s.mean_defined(|f| f.map_rms_m),
+            map_size: s.mean(|f| f.map_size as f64),
+            landmarks_total: s.landmarks_total,
+            nees_mean: s.nees_mean,
+            nees_in_band_fraction: s.nees_in_band_fraction,
+            wrong_associations: s.mean(|f| f.wrong_associations as f64),
+        }
+    }
+}
+
+impl RunReport {
+    /// The report of a Monte Carlo (or of a single run, `runs = 1`).
+    pub fn from_monte_carlo(mc: &MonteCarlo) -> RunReport {
+        RunReport {
+            scenario: mc.scenario.clone(),
+            runs: mc.runs,
+            methods: mc.methods.iter().map(MethodReport::from_stats).collect(),
+        }
+    }
+
+    /// The compact JSON text (one line).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a report always serializes")
+    }
+}
+
+/// A number with `digits` decimals, or `–` when absent.
+pub fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "–".to_string(), |x| format!("{x:.digits$}"))
+}
+
+/// `n/N` with a fractional `n` shown to one decimal.
+pub fn fmt_map_size(n: f64, total: usize) -> String {
+    if (n - n.round()).abs() < 1e-9 {
+        format!("{}/{total}", n.round() as i64)
+    } else {
+        format!("{n:.1}/{total}")
+    }
+}
+
+/// The cells of one comparison-table row.
+fn row_cells(scenario: &str, m: &MethodReport) -> [String; 6] {
+    [
+        scenario.to_string(),
+        m.method.label().to_string(),
+        format!("{:.3}", m.position_error_m),
+        format!("{:.2}", m.heading_error_deg),
+        fmt_opt(m.map_rms_m, 3),
+        fmt_map_size(m.map_size, m.landmarks_total),
+    ]
+}
+
+/// Column titles of the comparison table.
+pub const TABLE_HEADER: [&str; 6] = [
+    "Scenario",
+    "Method",
+    "Position m",
+    "Heading °",
+    "Map RMS m",
+    "Map size n/N",
+];
+
+/// The comparison table as aligned plain text.
+pub fn text_table(reports: &[RunReport]) -> String {
+    let rows: Vec<[String; 6]> = reports
+        .iter()
+        .flat_map(|r| r.methods.iter().map(|m| row_cells(&r.scenario, m)))
+        .collect();
+    let mut width = TABLE_HEADER.map(|h| h.chars().count());
+    for r in &rows {
+        for (w, c) in width.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let mut s = String::new();
+        for (i, (c, w)) in cells.iter().zip(width).enumerate() {
+            let pad = w - c.chars().count();
+            if i < 2 {
+                let _ = write!(s, "{c}{}", " ".repeat(pad));
+            } else {
+                let _ = write!(s, "{}{c}", " ".repeat(pad));
+            }
+            if i + 1 < cells.len() {
+                s.push_str("  ");
+            }
+        }
+        s.trim_end().to_string() + "\n"
+    };
+    let mut out = line(&TABLE_HEADER.map(String::from));
+    for r in &rows {
+        out.push_str(&line(r));
+    }
+    out
+}
+
+/// The comparison table as a markdown table.
+pub fn markdown_table(reports: &[RunReport]) -> String {
+    let mut out = format!(
+        "| {} |\n|---|---|---:|---:|---:|---:|\n",
+        TABLE_HEADER.join(" | ")
+    );
+    for r in reports {
+        for m in &r.methods {
+            out.push_str(&format!("| {} |\n", row_cells(&r.scenario, m).join(" | ")));
+        }
+    }
+    out
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |x| x.to_string())
+}
+
+/// Per-step CSV of one method's run (header + one line per step; empty cell = undefined).
+pub fn steps_csv(run: &MethodRun) -> String {
+    let mut out = String::from(
+        "time_s,true_x_m,true_y_m,true_theta_rad,est_x_m,est_y_m,est_theta_rad,\
+         position_error_m,heading_error_deg,error_x_m,error_y_m,error_theta_rad,\
+         sigma3_x_m,sigma3_y_m,sigma3_theta_rad,pose_nees,nis,nis_dof,map_rms_m,\
+         map_nees_mean,landmarks_initialized,landmarks_total,map_size,spurious_landmarks,\
+         scan_fused,scan_wrong_associations,wrong_associations\n",
+    );
+    for s in &run.steps {
+        let m = &s.metrics;
+        let [tx, ty, tt] = s.true_pose;
+        let [ex, ey, et] = s.estimated_pose;
+        let _ = writeln!(
+            out,
+            "{},{tx},{ty},{tt},{ex},{ey},{et},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            m.time_s,
+            m.position_error_m,
+            m.heading_error_deg,
+            m.error_x_m,
+            m.error_y_m,
+            m.error_theta_rad,
+            m.sigma3_x_m,
+            m.sigma3_y_m,
+            m.sigma3_theta_rad,
+            opt(m.pose_nees),
+            opt(m.nis),
+            m.nis_dof.map_or_else(String::new, |d| d.to_string()),
+            opt(m.map_rms_m),
+            opt(m.map_nees_mean),
+            m.landmarks_initialized,
+            m.landmarks_total,
+            m.map_size,
+            m.spurious_landmarks,
+            m.scan_fused,
+            m.scan_wrong_associations,
+            m.wrong_associations,
+        );
+    }
+    out
+}
+
+/// Per-step CSV of the Monte Carlo averages of one method, with the NEES band.
+pub fn monte_carlo_csv(stats: &MethodStats, runs: usize, band: (f64, f64)) -> String {
+    let mut out = String::from(
+        "time_s,runs,nees_mean,nees_band_low,nees_band_high,position_error_mean_m,\
+         heading_error_abs_mean_deg,position_sigma_mean_m,heading_sigma_mean_deg,map_rms_mean_m\n",
+    );
+    for s in &stats.steps {
+        let _ = writeln!(
+            out,
+            "{},{runs},{},{},{},{},{},{},{},{}",
+            s.time_s,
+            opt(s.nees_mean),
+            band.0,
+            band.1,
+            s.position_error_mean_m,
+            s.heading_error_abs_mean_deg,
+            s.position_sigma_mean_m,
+            s.heading_sigma_mean_deg,
+            opt(s.map_rms_mean_m),
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report() -> RunReport {
+        RunReport {
+            scenario: "s".into(),
+            runs: 1,
+            methods: vec![MethodReport {
+                method: Method::EkfSlam,
+                position_error_m: 0.1,
+                heading_error_deg: 1.0,
+                map_rms_m: None,
+                map_size: 3.0,
+                landmarks_total: 4,
+                nees_mean: Some(3.0),
+                nees_in_band_fraction: Some(0.9),
+                wrong_associations: 0.0,
+            }],
+        }
+    }
+
+    #[test]
+    fn json_round_trip_and_keys() {
+        let r = report();
+        let text = r.to_json();
+        assert!(text.contains("\"method\":\"ekf_slam\""), "{text}");
+        assert!(text.contains("\"map_rms_m\":null"), "{text}");
+        let back: RunReport = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, r);
+    }
+
+    #[test]
+    fn tables() {
+        let t = text_table(&[report()]);
+        assert!(t.starts_with("Scenario"), "{t}");
+        assert!(t.contains("EKF-SLAM"), "{t}");
+        assert!(t.contains("3/4"), "{t}");
+        assert!(markdown_table(&[report()]).contains("| s | EKF-SLAM | 0.100 | 1.00 | – | 3/4 |"));
+        assert_eq!(fmt_map_size(3.5, 4), "3.5/4");
+    }
+}

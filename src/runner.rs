@@ -1,0 +1,310 @@
+//! The offline loop: simulator → filter → evaluator, with no DDS and no async.
+//!
+//! One simulated run feeds two estimators with the *same* data: full EKF-SLAM and the
+//! odometry-only mapping baseline (`FilterConfig.mode = odometry_only`: first sightings
+//! place landmarks, re-observations are ignored). Each step:
+//!
+//! 1. `predict` with [`adapter::motion_input`] of the step's odometry, for the scenario's
+//!    `filter.motion_model`;
+//! 2. if the sensor fired, `update` with [`adapter::observations`] of the scan;
+//! 3. the evaluator scores the filter's pose, map and association records against the
+//!    step's truth (known IDs: map ID = truth ID; unknown IDs: map landmark ↦ truth of the
+//!    detection that initialized it).
+//!
+//! Both filters start at the simulation's initial pose (the start is known exactly; its
+//! uncertainty is `filter.initial_pose_std`). The same scenario and seed give a
+//! bit-identical result.
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+use sim_node::evaluator::{
+    EstimateSnapshot, EvalError, Evaluator, LandmarkEstimate, ScanAssociations, StepRow, Summary,
+};
+use sim_node::{SimError, SimStep, Simulator, TrueLandmark};
+use slam_node::config::FilterMode;
+use slam_node::filter::FilterError;
+use slam_node::{EkfSlam, FilterConfig};
+
+use crate::adapter;
+use crate::scenario::Scenario;
+
+/// The two estimators compared on every run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Joint-state EKF-SLAM: re-observations correct pose and map.
+    EkfSlam,
+    /// Odometry-only mapping: landmarks placed at first sighting, never corrected.
+    OdometryOnly,
+}
+
+impl Method {
+    /// Both methods, in report order.
+    pub const ALL: [Method; 2] = [Method::EkfSlam, Method::OdometryOnly];
+
+    /// The JSON / file-name spelling (`ekf_slam`, `odometry_only`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::EkfSlam => "ekf_slam",
+            Method::OdometryOnly => "odometry_only",
+        }
+    }
+
+    /// Human-readable name for tables and plots.
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::EkfSlam => "EKF-SLAM",
+            Method::OdometryOnly => "Odometry only",
+        }
+    }
+
+    /// The scenario's filter configuration switched to this method.
+    pub fn filter_config(self, base: &FilterConfig) -> FilterConfig {
+        let mut c = base.clone();
+        c.mode = match self {
+            Method::EkfSlam => FilterMode::Slam,
+            Method::OdometryOnly => FilterMode::OdometryOnly,
+        };
+        c
+    }
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulator rejected its configuration.
+    #[error("simulator: {0}")]
+    Sim(#[from] SimError),
+    /// The filter rejected its configuration or an input.
+    #[error("{method:?} filter at t = {time_s} s: {source}")]
+    Filter {
+        /// Which estimator.
+        method: Method,
+        /// Simulation time of the failing call (0 for construction).
+        time_s: f64,
+        /// The filter's error.
+        source: FilterError,
+    },
+    /// The evaluator got inconsistent input (a bug in the runner).
+    #[error("evaluator: {0}")]
+    Eval(#[from] EvalError),
+}
+
+/// One step of one estimator: poses and the evaluator's metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// True pose `[x_m, y_m, theta_rad]` (evaluator truth).
+    pub true_pose: [f64; 3],
+    /// Estimated pose `[x_m, y_m, theta_rad]`.
+    pub estimated_pose: [f64; 3],
+    /// The evaluator's row (errors, ±3σ, NEES, map RMS, associations).
+    pub metrics: StepRow,
+}
+
+/// A re-observation of a mapped landmark after it was out of sight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Revisit {
+    /// Time of the re-observation, s.
+    pub time_s: f64,
+    /// Map ID of the landmark.
+    pub map_id: u32,
+    /// Time since the landmark's previous detection, s.
+    pub unseen_s: f64,
+}
+
+/// A landmark of the final map with the truth landmark the evaluator matched it to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MappedLandmark {
+    /// The filter's estimate.
+    pub estimate: LandmarkEstimate,
+    /// Matched truth landmark ID (`None`: spurious).
+    pub truth_id: Option<u32>,
+}
+
+/// The result of one estimator over one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodRun {
+    /// Which estimator.
+    pub method: Method,
+    /// One record per simulator step.
+    pub steps: Vec<StepRecord>,
+    /// The evaluator's summary of the run.
+    pub summary: Summary,
+    /// The final map.
+    pub final_map: Vec<MappedLandmark>,
+    /// The re-observation that ended the longest time out of sight of any landmark (the
+    /// loop closure in a loop scenario); the earliest one if several tie.
+    pub longest_revisit: Option<Revisit>,
+}
+
+/// One simulated run seen by both estimators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed of this run.
+    pub seed: u64,
+    /// Initial pose (true and told to the filters).
+    pub initial_pose: [f64; 3],
+    /// True landmarks.
+    pub truth_landmarks: Vec<TrueLandmark>,
+    /// EKF-SLAM, then odometry-only.
+    pub methods: Vec<MethodRun>,
+}
+
+impl RunResult {
+    /// The run of one method.
+    pub fn method(&self, method: Method) -> &MethodRun {
+        self.methods
+            .iter()
+            .find(|m| m.method == method)
+            .expect("every run has both methods")
+    }
+}
+
+/// One estimator and its evaluator, stepped along the simulation.
+struct Track {
+    method: Method,
+    filter: EkfSlam,
+    evaluator: Evaluator,
+    steps: Vec<StepRecord>,
+    last_seen_s: HashMap<u32, f64>,
+    longest_revisit: Option<Revisit>,
+}
+
+impl Track {
+    fn new(
+        scenario: &Scenario,
+        method: Method,
+        initial_pose: [f64; 3],
+        truth: &[TrueLandmark],
+        steps: usize,
+    ) -> Result<Self, RunError> {
+        let config = method.filter_config(&scenario.filter);
+        let filter = EkfSlam::new(&config, initial_pose).map_err(|source| RunError::Filter {
+            method,
+            time_s: 0.0,
+            source,
+        })?;
+        Ok(Track {
+            method,
+            evaluator: Evaluator::new(truth, adapter::landmark_matching(&config)),
+            filter,
+            steps: Vec::with_capacity(steps),
+            last_seen_s: HashMap::new(),
+            longest_revisit: None,
+        })
+    }
+
+    fn step(&mut self, step: &SimStep) -> Result<(), RunError> {
+        let err = |source| RunError::Filter {
+            method: self.method,
+            time_s: step.time_s,
+            source,
+        };
+        let model = self.filter.config().motion_model;
+        self.filter
+            .predict(&adapter::motion_input(&step.odometry, model))
+            .map_err(err)?;
+
+        let mut records = Vec::new();
+        let mut nis = None;
+        if let Some(scan) = &step.scan {
+            let report = self
+                .filter
+                .update(&adapter::observations(scan))
+                .map_err(|source| RunError::Filter {
+                    method: self.method,
+                    time_s: step.time_s,
+                    source,
+                })?;
+            records = adapter::association_records(&report);
+            nis = adapter::nis(&report);
+            self.note_detections(step.time_s, &report);
+        }
+
+        let pose = adapter::pose_estimate(&self.filter);
+        let landmarks = adapter::landmark_estimates(&self.filter);
+        let snapshot = EstimateSnapshot {
+            pose: &pose,
+            landmarks: &landmarks,
+            scan: step.scan_truth.as_ref().map(|truth| ScanAssociations {
+                records: &records,
+                truth,
+            }),
+            nis,
+        };
+        let metrics = self.evaluator.evaluate(&step.truth, &snapshot)?;
+        self.steps.push(StepRecord {
+            true_pose: step.truth.pose,
+            estimated_pose: pose.pose,
+            metrics,
+        });
+        Ok(())
+    }
+
+    /// Tracks when each map landmark was last detected, and the longest revisit.
+    fn note_detections(&mut self, time_s: f64, report: &slam_node::ScanReport) {
+        use slam_node::ObservationOutcome as O;
+        for outcome in &report.outcomes {
+            let (id, reobserved) = match *outcome {
+                O::Initialized { landmark_id } => (landmark_id, false),
+                O::Updated { landmark_id } | O::Ignored { landmark_id } => (landmark_id, true),
+                O::Rejected { .. } => continue,
+            };
+            if let (true, Some(&last)) = (reobserved, self.last_seen_s.get(&id)) {
+                let unseen_s = time_s - last;
+                if self.longest_revisit.is_none_or(|r| unseen_s > r.unseen_s) {
+                    self.longest_revisit = Some(Revisit {
+                        time_s,
+                        map_id: id,
+                        unseen_s,
+                    });
+                }
+            }
+            self.last_seen_s.insert(id, time_s);
+        }
+    }
+
+    fn finish(self) -> MethodRun {
+        let final_map = adapter::landmark_estimates(&self.filter)
+            .into_iter()
+            .map(|estimate| MappedLandmark {
+                truth_id: self.evaluator.truth_of(estimate.map_id),
+                estimate,
+            })
+            .collect();
+        MethodRun {
+            method: self.method,
+            summary: self.evaluator.summary(),
+            steps: self.steps,
+            final_map,
+            longest_revisit: self.longest_revisit,
+        }
+    }
+}
+
+/// Runs the scenario once with `seed`: one simulation, both estimators.
+pub fn run(scenario: &Scenario, seed: u64) -> Result<RunResult, RunError> {
+    let mut sim = Simulator::new(&scenario.simulation, seed)?;
+    let initial_pose = sim.initial_pose();
+    let truth = sim.landmarks().to_vec();
+    let n = sim.total_steps() as usize;
+    let mut tracks = Method::ALL
+        .iter()
+        .map(|&m| Track::new(scenario, m, initial_pose, &truth, n))
+        .collect::<Result<Vec<_>, _>>()?;
+    while let Some(step) = sim.step() {
+        for t in &mut tracks {
+            t.step(&step)?;
+        }
+    }
+    Ok(RunResult {
+        scenario: scenario.name.clone(),
+        seed,
+        initial_pose,
+        truth_landmarks: truth,
+        methods: tracks.into_iter().map(Track::finish).collect(),
+    })
+}
