@@ -40,6 +40,18 @@ pub enum FilterMode {
     OdometryOnly,
 }
 
+/// What the Kalman correction uses of a detection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MeasurementKind {
+    /// Range and bearing.
+    #[default]
+    RangeBearing,
+    /// The bearing only (ranges ignored), with undelayed initialization: see
+    /// [`crate::bearing_only`] and the `bearing_only` section.
+    BearingOnly,
+}
+
 /// σ of the motion noise per second (the handout's `Q`, as standard deviations).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -116,6 +128,12 @@ pub struct FilterConfig {
     /// SLAM or the odometry-only baseline.
     #[serde(default)]
     pub mode: FilterMode,
+    /// Range/bearing or bearing-only correction.
+    #[serde(default)]
+    pub measurement: MeasurementKind,
+    /// Bearing-only parameters (used with `measurement: bearing_only`).
+    #[serde(default)]
+    pub bearing_only: crate::bearing_only::BearingOnlyConfig,
 }
 
 impl FilterConfig {
@@ -172,6 +190,15 @@ impl FilterConfig {
         let m = &self.sensor_mount;
         if !(m.x_m.is_finite() && m.y_m.is_finite() && m.yaw_rad.is_finite()) {
             return Err("filter.sensor_mount has a non-finite value".into());
+        }
+        self.bearing_only.validate().map_err(|e| e.to_string())?;
+        if self.measurement == MeasurementKind::BearingOnly
+            && self.association != AssociationMode::Known
+        {
+            return Err(format!(
+                "filter.measurement: bearing_only needs filter.association: known, got {:?}",
+                self.association
+            ));
         }
         Ok(())
     }

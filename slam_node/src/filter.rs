@@ -13,7 +13,10 @@ use nalgebra::{Cholesky, DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::angle::wrap_angle;
 use crate::association::{self, Candidate, Decision};
-use crate::config::{AssociationMode, FilterConfig, FilterMode, ObservationNoiseStd};
+use crate::bearing_only::FeatureKind;
+use crate::config::{
+    AssociationMode, FilterConfig, FilterMode, MeasurementKind, ObservationNoiseStd,
+};
 use crate::covariance::JointCovariance;
 use crate::initialization::inverse_observation;
 use crate::motion_model::{propagate, MotionInput};
@@ -156,6 +159,8 @@ pub(crate) struct Slot {
     pub id: u32,
     pub offset: usize,
     pub observations: u32,
+    /// Point landmark, or a bearing-only feature (hypothesis, inverse depth): its dimension.
+    pub kind: FeatureKind,
 }
 
 /// Rows of the measurement model for one observed landmark.
@@ -165,7 +170,7 @@ pub(crate) struct RowBlock {
     pub slot: usize,
     /// k × 3 Jacobian with respect to the robot pose.
     pub h_robot: DMatrix<f64>,
-    /// k × 2 Jacobian with respect to the landmark.
+    /// k × d Jacobian with respect to the feature (d = 2 for a point, 4 for inverse depth).
     pub h_landmark: DMatrix<f64>,
     /// Innovation `z − h(x)`, angles wrapped.
     pub innovation: DVector<f64>,
@@ -176,11 +181,13 @@ pub(crate) struct RowBlock {
 /// Joint-state EKF-SLAM.
 #[derive(Debug, Clone)]
 pub struct EkfSlam {
-    config: FilterConfig,
-    mean: Vec<f64>,
-    cov: JointCovariance,
-    slots: Vec<Slot>,
-    by_id: HashMap<u32, usize>,
+    pub(crate) config: FilterConfig,
+    pub(crate) mean: Vec<f64>,
+    pub(crate) cov: JointCovariance,
+    /// Features in state order. Bearing-only hypotheses and inverse-depth features are
+    /// slots too, but only points are in `by_id` and listed as landmarks.
+    pub(crate) slots: Vec<Slot>,
+    pub(crate) by_id: HashMap<u32, usize>,
     next_id: u32,
 }
 
@@ -265,19 +272,26 @@ impl EkfSlam {
         &self.cov
     }
 
-    /// Number of mapped landmarks.
+    /// Number of mapped landmarks (bearing-only hypotheses and inverse-depth features
+    /// not counted: see [`EkfSlam::hypotheses`]).
     pub fn landmark_count(&self) -> usize {
-        self.slots.len()
+        self.slots.iter().filter(|s| s.kind.is_point()).count()
     }
 
     /// Map IDs in state order.
     pub fn landmark_ids(&self) -> impl Iterator<Item = u32> + '_ {
-        self.slots.iter().map(|s| s.id)
+        self.slots
+            .iter()
+            .filter(|s| s.kind.is_point())
+            .map(|s| s.id)
     }
 
     /// All mapped landmarks, in state order.
     pub fn landmarks(&self) -> impl Iterator<Item = LandmarkView> + '_ {
-        self.slots.iter().map(|s| self.view_of(s))
+        self.slots
+            .iter()
+            .filter(|s| s.kind.is_point())
+            .map(|s| self.view_of(s))
     }
 
     /// One landmark by map ID.
@@ -304,21 +318,30 @@ impl EkfSlam {
     /// Removes a landmark and its rows/columns of `P` (O(n²) moves, no refactorisation).
     /// Returns whether it existed. Marginalising a Gaussian is exactly dropping its rows
     /// and columns, so the remaining belief is unchanged.
+    /// A landmark still being initialized (bearing-only) loses all its hypotheses.
     pub fn remove_landmark(&mut self, id: u32) -> bool {
         let Some(k) = self.by_id.remove(&id) else {
-            return false;
+            return self.remove_pending(id);
         };
+        self.remove_slot(k);
+        true
+    }
+
+    /// Removes slot `k` and its rows/columns; re-indexes the later points.
+    pub(crate) fn remove_slot(&mut self, k: usize) -> Slot {
         let slot = self.slots.remove(k);
-        let dim = 2;
+        let dim = slot.kind.dim();
         self.cov.remove(slot.offset, dim);
         self.mean.drain(slot.offset..slot.offset + dim);
         for s in &mut self.slots[k..] {
             s.offset -= dim;
         }
         for (i, s) in self.slots.iter().enumerate().skip(k) {
-            self.by_id.insert(s.id, i);
+            if s.kind.is_point() {
+                self.by_id.insert(s.id, i);
+            }
         }
-        true
+        slot
     }
 
     /// Prediction: `x_r ← f(x_r, u)`, `P_rr ← F P_rr Fᵀ + G Q Gᵀ`, `P_rm ← F P_rm`.
@@ -348,6 +371,9 @@ impl EkfSlam {
         observations: &[Observation],
         sensor: &SensorSetup,
     ) -> Result<ScanReport, FilterError> {
+        if self.config.measurement == MeasurementKind::BearingOnly {
+            return self.update_bearing_only(observations, sensor);
+        }
         let noise = &sensor.noise;
         if !(noise.range_m.is_finite()
             && noise.range_m > 0.0
@@ -589,6 +615,7 @@ impl EkfSlam {
             id,
             offset,
             observations: 1,
+            kind: FeatureKind::Point,
         });
     }
 
@@ -614,10 +641,11 @@ impl EkfSlam {
         let m: usize = blocks.iter().map(|b| b.innovation.len()).sum();
         for b in blocks {
             let off = self.slots[b.slot].offset;
+            let d = b.h_landmark.ncols();
+            debug_assert_eq!(d, self.slots[b.slot].kind.dim(), "feature Jacobian width");
             col_of.entry(off).or_insert_with(|| {
-                cols.push(off);
-                cols.push(off + 1);
-                cols.len() - 2
+                cols.extend(off..off + d);
+                cols.len() - d
             });
         }
         let mut h_c = DMatrix::zeros(m, cols.len());
@@ -628,7 +656,8 @@ impl EkfSlam {
             let k = b.innovation.len();
             let c = col_of[&self.slots[b.slot].offset];
             h_c.view_mut((row, 0), (k, 3)).copy_from(&b.h_robot);
-            h_c.view_mut((row, c), (k, 2)).copy_from(&b.h_landmark);
+            h_c.view_mut((row, c), (k, b.h_landmark.ncols()))
+                .copy_from(&b.h_landmark);
             nu.rows_mut(row, k).copy_from(&b.innovation);
             r.view_mut((row, row), (k, k)).copy_from(&b.r);
             row += k;

@@ -5,6 +5,7 @@
 
 pub mod angle;
 pub mod association;
+pub mod bearing_only;
 pub mod config;
 pub mod covariance;
 pub mod filter;
