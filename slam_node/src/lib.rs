@@ -11,6 +11,8 @@ pub mod covariance;
 pub mod filter;
 pub mod initialization;
 pub mod motion_model;
+#[cfg(feature = "ros")]
+pub mod node;
 pub mod observation_model;
 pub mod workload;
 

@@ -1,0 +1,459 @@
+//! The node's logic without DDS: messages in, filter calls, messages out. The async shell
+//! ([`super::run_slam_node`]) only moves messages between DDS and this.
+
+use std::collections::BTreeMap;
+
+use msgs::builtin_interfaces::Time;
+use msgs::ekf_slam_msgs::SlamState;
+use msgs::geometry_msgs::PoseWithCovarianceStamped;
+use msgs::mrpt_msgs::ObservationRangeBearing;
+use msgs::nav_msgs::{Odometry, Path};
+use msgs::tf2_msgs::TFMessage;
+use msgs::visualization_msgs::MarkerArray;
+
+use super::convert::{self, DetectionCheck, MarkerStyle, PathBuffer};
+use super::diagnostics::{Counters, DropReason};
+use super::input_queue::{InputQueue, QueueConfig, QueueError, Release, Step};
+use super::params::SlamNodeSettings;
+use super::FilterEvent;
+use crate::filter::{EkfSlam, FilterError, ObservationOutcome};
+
+/// A warning for the rate-limited log: `(key, message)`; the key of a drop is
+/// [`DropReason::as_str`].
+pub(crate) type Warning = (&'static str, String);
+
+fn fmt_stamp(ns: i64) -> String {
+    format!(
+        "{}.{:09}",
+        ns.div_euclid(1_000_000_000),
+        ns.rem_euclid(1_000_000_000)
+    )
+}
+
+/// Filter, ordering queue, counters and output state.
+pub(crate) struct Core {
+    pub settings: SlamNodeSettings,
+    pub filter: EkfSlam,
+    pub queue: InputQueue,
+    pub counters: Counters,
+    /// Filter rejections by reason (`RejectReason::as_str`), e.g. `missing_id`.
+    pub rejected_by_filter: BTreeMap<&'static str, u64>,
+    check: DetectionCheck,
+    path: PathBuffer,
+    marker_count: usize,
+    /// The estimate changed since the last pose publication.
+    pub pose_dirty: bool,
+    /// The path changed since its last publication.
+    pub path_dirty: bool,
+    /// The map changed since the last markers/state publication.
+    pub map_dirty: bool,
+    warnings: Vec<Warning>,
+    events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
+}
+
+impl Core {
+    pub fn new(
+        settings: SlamNodeSettings,
+        events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
+    ) -> Result<Core, FilterError> {
+        let n = &settings.node;
+        let filter = EkfSlam::new(&settings.filter, n.initial_pose)?;
+        let queue = InputQueue::new(QueueConfig {
+            source: n.odometry_source,
+            model: settings.filter.motion_model,
+            max_pending: n.max_pending_detections,
+            max_wait_s: n.max_detection_wait_s,
+        });
+        let check = DetectionCheck {
+            base_frame: n.base_frame.clone(),
+            max_detections: n.max_detections_per_message,
+            noise_override: n.sensor_noise_override,
+            fallback_noise: settings.filter.observation_noise_std,
+        };
+        let path = PathBuffer::new(n.path_max_length);
+        Ok(Core {
+            settings,
+            filter,
+            queue,
+            counters: Counters::default(),
+            rejected_by_filter: BTreeMap::new(),
+            check,
+            path,
+            marker_count: 0,
+            pose_dirty: false,
+            path_dirty: false,
+            map_dirty: false,
+            warnings: Vec::new(),
+            events,
+        })
+    }
+
+    fn drop_msg(&mut self, reason: DropReason, detail: String) {
+        self.counters.drop(reason);
+        self.warnings.push((reason.as_str(), detail));
+    }
+
+    /// Warnings produced since the last call.
+    pub fn take_warnings(&mut self) -> Vec<Warning> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// A message that could not be decoded.
+    pub fn on_undecodable(&mut self, topic: &str, error: String) {
+        self.drop_msg(
+            DropReason::Undecodable,
+            format!("dropped a message on {topic} that could not be decoded: {error}"),
+        );
+    }
+
+    /// One odometry message.
+    pub fn on_odometry(&mut self, msg: &Odometry) {
+        self.counters.odometry_received += 1;
+        let n = &self.settings.node;
+        let sample = match convert::odometry_from_msg(msg, &n.odom_frame, &n.base_frame) {
+            Ok(s) => s,
+            Err(reason) => {
+                let detail = match reason {
+                    DropReason::OdometryUnexpectedFrame => format!(
+                        "dropped odometry: frames `{}` → `{}`, expected `{}` → `{}`",
+                        msg.header.frame_id, msg.child_frame_id, n.odom_frame, n.base_frame
+                    ),
+                    _ => "dropped odometry: non-finite pose/twist or zero quaternion".to_owned(),
+                };
+                self.drop_msg(reason, detail);
+                return;
+            }
+        };
+        match self.queue.push_odometry(sample) {
+            Ok(steps) => {
+                self.counters.odometry_accepted += 1;
+                self.apply(steps);
+                self.pose_dirty = true;
+            }
+            Err(e) => self.queue_error(e),
+        }
+    }
+
+    /// One detections message, received at `now_s` (monotonic seconds).
+    pub fn on_detections(&mut self, msg: &ObservationRangeBearing, now_s: f64) {
+        self.counters.detection_messages_received += 1;
+        let converted = match convert::detections_from_msg(msg, &self.check) {
+            Ok(c) => c,
+            Err(reason) => {
+                let detail = match reason {
+                    DropReason::TooManyDetections => format!(
+                        "dropped a detections message with {} detections (more than \
+                         max_detections_per_message = {})",
+                        msg.sensed_data.len(),
+                        self.check.max_detections
+                    ),
+                    DropReason::DetectionUnexpectedFrame => format!(
+                        "dropped detections in frame `{}`: expected `{}` (the sensor's offset \
+                         goes in sensor_pose_on_robot)",
+                        msg.header.frame_id, self.check.base_frame
+                    ),
+                    _ => "dropped detections: sensor_pose_on_robot is not finite or has a zero \
+                          quaternion"
+                        .to_owned(),
+                };
+                self.drop_msg(reason, detail);
+                return;
+            }
+        };
+        for &(i, reason) in &converted.dropped {
+            self.counters.drop(reason);
+            let d = &msg.sensed_data[i];
+            self.warnings.push((
+                reason.as_str(),
+                format!(
+                    "dropped detection {i} (range {}, yaw {}, pitch {}, id {}) at {}: {}",
+                    d.range,
+                    d.yaw,
+                    d.pitch,
+                    d.id,
+                    fmt_stamp(converted.batch.stamp_ns),
+                    reason
+                ),
+            ));
+        }
+        if converted.noise_fallback {
+            self.counters.sensor_noise_fallbacks += 1;
+            self.warnings.push((
+                "sensor_noise_fallback",
+                format!(
+                    "detections message has unusable sensor_std_range/sensor_std_yaw ({}, {}); \
+                     using observation_noise_std",
+                    msg.sensor_std_range, msg.sensor_std_yaw
+                ),
+            ));
+        }
+        match self.queue.push_detections(converted.batch, now_s) {
+            Ok(steps) => self.apply(steps),
+            Err(e) => self.queue_error(e),
+        }
+    }
+
+    /// Timeouts of pending detections.
+    pub fn on_tick(&mut self, now_s: f64) {
+        let steps = self.queue.poll(now_s);
+        self.apply(steps);
+    }
+
+    fn queue_error(&mut self, e: QueueError) {
+        let reason = match e {
+            QueueError::OdometryStampNotIncreasing { .. } => DropReason::OdometryStampNotIncreasing,
+            QueueError::DetectionStampBackwards { .. } => DropReason::DetectionStampBackwards,
+        };
+        self.drop_msg(reason, format!("dropped: {e}"));
+    }
+
+    fn apply(&mut self, steps: Vec<Step>) {
+        for step in steps {
+            match step {
+                Step::Predict {
+                    from_ns,
+                    to_ns,
+                    input,
+                } => match self.filter.predict(&input) {
+                    Ok(()) => {
+                        self.counters.predictions += 1;
+                        self.pose_dirty = true;
+                        if let Some(tx) = &self.events {
+                            let _ = tx.send(FilterEvent::Predicted {
+                                from_ns,
+                                to_ns,
+                                input,
+                            });
+                        }
+                    }
+                    Err(e) => self.drop_msg(
+                        DropReason::FilterError,
+                        format!(
+                            "the filter refused the motion {input:?} from {} to {}: {e}",
+                            fmt_stamp(from_ns),
+                            fmt_stamp(to_ns)
+                        ),
+                    ),
+                },
+                Step::Update { batch, release } => {
+                    match self.filter.update_with(&batch.observations, &batch.sensor) {
+                        Ok(report) => {
+                            self.counters.detection_messages_applied += 1;
+                            self.counters.detections_applied += batch.observations.len() as u64;
+                            if release != Release::InOrder {
+                                self.counters.applied_without_odometry += 1;
+                            }
+                            for o in &report.outcomes {
+                                if let ObservationOutcome::Rejected { reason } = o {
+                                    *self.rejected_by_filter.entry(reason.as_str()).or_default() +=
+                                        1;
+                                }
+                            }
+                            self.pose_dirty = true;
+                            self.map_dirty = true;
+                            if let Some(tx) = &self.events {
+                                let _ = tx.send(FilterEvent::Updated {
+                                    stamp_ns: batch.stamp_ns,
+                                    observations: batch.observations,
+                                    release,
+                                    report,
+                                });
+                            }
+                        }
+                        Err(e) => self.drop_msg(
+                            DropReason::FilterError,
+                            format!(
+                                "the filter refused the detections at {}: {e}",
+                                fmt_stamp(batch.stamp_ns)
+                            ),
+                        ),
+                    }
+                }
+            }
+        }
+    }
+
+    /// The time the estimate refers to: the last odometry's stamp (the motion is integrated
+    /// up to it), else the last applied detection's, else `fallback`.
+    pub fn estimate_stamp(&self, fallback: Time) -> Time {
+        match (self.queue.last_odometry(), self.queue.applied_ns()) {
+            (Some(o), _) => Time::from_nanos(o.stamp_ns),
+            (None, Some(a)) => Time::from_nanos(a),
+            (None, None) => fallback,
+        }
+    }
+
+    /// `slam/pose`, and appends it to the path.
+    pub fn pose_output(&mut self, stamp: Time) -> PoseWithCovarianceStamped {
+        let frame = &self.settings.node.map_frame;
+        self.path.push(stamp, frame, self.filter.pose());
+        self.path_dirty = true;
+        self.pose_dirty = false;
+        convert::pose_msg(&self.filter, stamp, frame)
+    }
+
+    /// `/tf` map → odom, once odometry is known.
+    pub fn tf_output(&self) -> Option<TFMessage> {
+        let o = self.queue.last_odometry()?;
+        let n = &self.settings.node;
+        let t = convert::map_to_odom(self.filter.pose(), o.pose);
+        Some(convert::tf_message(
+            Time::from_nanos(o.stamp_ns),
+            &n.map_frame,
+            &n.odom_frame,
+            t,
+        ))
+    }
+
+    /// `slam/path`.
+    pub fn path_output(&mut self) -> Path {
+        self.path_dirty = false;
+        self.path.to_msg(&self.settings.node.map_frame)
+    }
+
+    /// `slam/landmarks` and `slam/state`.
+    pub fn map_outputs(&mut self, stamp: Time) -> (MarkerArray, SlamState) {
+        let n = &self.settings.node;
+        let landmarks: Vec<_> = self.filter.landmarks().collect();
+        let style = MarkerStyle {
+            max_labels: n.max_landmark_labels,
+            ellipse_segments: n.ellipse_segments,
+            ellipse_point_budget: n.ellipse_point_budget,
+        };
+        let markers =
+            convert::landmark_markers(&landmarks, stamp, &n.map_frame, &style, self.marker_count);
+        let state = convert::slam_state(
+            &self.filter,
+            stamp,
+            &n.map_frame,
+            n.state_full_covariance_max_landmarks,
+        );
+        self.marker_count = landmarks.len();
+        self.map_dirty = false;
+        (markers, state)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::node::params::{default_filter_config, NodeParams};
+    use msgs::geometry_msgs::Pose;
+    use msgs::mrpt_msgs::SingleRangeBearingObservation;
+    use msgs::std_msgs::Header;
+
+    fn settings() -> SlamNodeSettings {
+        SlamNodeSettings {
+            filter: default_filter_config(),
+            node: NodeParams {
+                odometry_source: super::super::input_queue::OdometrySource::Twist,
+                ..NodeParams::default()
+            },
+            use_sim_time: false,
+        }
+    }
+
+    fn odom(t: f64, v: f64) -> Odometry {
+        let mut o = Odometry {
+            header: Header::new(Time::from_secs_f64(t), "odom"),
+            child_frame_id: "base_link".into(),
+            ..Default::default()
+        };
+        o.pose.pose = Pose::from_xy_yaw(v * t, 0.0, 0.0);
+        o.twist.twist.linear.x = v;
+        o
+    }
+
+    fn dets(t: f64, data: Vec<(f64, f64, i32)>) -> ObservationRangeBearing {
+        ObservationRangeBearing {
+            header: Header::new(Time::from_secs_f64(t), "base_link"),
+            sensor_std_range: 0.1,
+            sensor_std_yaw: 0.02,
+            sensed_data: data
+                .into_iter()
+                .map(|(range, yaw, id)| SingleRangeBearingObservation {
+                    range,
+                    yaw,
+                    pitch: 0.0,
+                    id,
+                })
+                .collect(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn hostile_input_is_counted_and_never_reaches_the_filter() {
+        let mut c = Core::new(settings(), None).unwrap();
+        c.on_odometry(&odom(0.0, 0.0));
+        c.on_odometry(&odom(0.5, 1.0));
+        c.on_detections(&dets(0.5, vec![(2.0, 0.1, 1), (3.0, -0.4, 2)]), 0.0);
+        let before = c.filter.clone();
+        let pi = std::f64::consts::PI;
+        c.on_detections(
+            &dets(
+                0.5,
+                vec![
+                    (f64::NAN, 0.0, 3),
+                    (f64::INFINITY, 0.0, 4),
+                    (-1.0, 0.0, 5),
+                    (1.0, 4.0, 6),
+                    (1.0, -pi - 0.1, 7),
+                    (1.0, 0.0, 8),
+                    (1.5, 0.2, 8),
+                ],
+            ),
+            0.0,
+        );
+        c.on_detections(&dets(0.5, vec![(1.0, 0.0, 9); 10_001]), 0.0);
+        let mut frame = dets(0.5, vec![(1.0, 0.0, 10)]);
+        frame.header.frame_id = "camera".into();
+        c.on_detections(&frame, 0.0);
+        c.on_detections(&dets(0.2, vec![(1.0, 0.0, 11)]), 0.0);
+        c.on_odometry(&odom(0.4, 1.0));
+        let mut nan = odom(0.6, 1.0);
+        nan.pose.pose.position.x = f64::NAN;
+        c.on_odometry(&nan);
+        // Nothing changed the filter but the (empty) update of the all-bad message.
+        assert_eq!(c.filter.mean(), before.mean());
+        assert_eq!(c.filter.landmark_count(), 2);
+        let k = &c.counters;
+        assert_eq!(k.dropped(DropReason::NonFiniteDetection), 2);
+        assert_eq!(k.dropped(DropReason::NegativeRange), 1);
+        assert_eq!(k.dropped(DropReason::BearingOutOfRange), 2);
+        assert_eq!(k.dropped(DropReason::DuplicateId), 2);
+        assert_eq!(k.dropped(DropReason::TooManyDetections), 1);
+        assert_eq!(k.dropped(DropReason::DetectionUnexpectedFrame), 1);
+        assert_eq!(k.dropped(DropReason::DetectionStampBackwards), 1);
+        assert_eq!(k.dropped(DropReason::OdometryStampNotIncreasing), 1);
+        assert_eq!(k.dropped(DropReason::OdometryNonFinite), 1);
+        let total = k.dropped_total();
+        let warnings = c.take_warnings();
+        assert_eq!(warnings.len() as u64, total);
+        assert!(warnings
+            .iter()
+            .any(|(r, m)| *r == "detection_unexpected_frame" && m.contains("camera")));
+    }
+
+    #[test]
+    fn outputs_follow_the_estimate() {
+        let mut c = Core::new(settings(), None).unwrap();
+        assert!(c.tf_output().is_none());
+        c.on_odometry(&odom(0.0, 0.0));
+        c.on_odometry(&odom(1.0, 1.0));
+        c.on_detections(&dets(1.0, vec![(2.0, 0.1, 1)]), 0.0);
+        assert!(c.pose_dirty && c.map_dirty);
+        let stamp = c.estimate_stamp(Time::ZERO);
+        assert_eq!(stamp, Time { sec: 1, nanosec: 0 });
+        let pose = c.pose_output(stamp);
+        assert!((pose.pose.pose.position.x - 1.0).abs() < 1e-12);
+        let tf = c.tf_output().unwrap();
+        // Odometry and estimate agree here: map → odom is the identity.
+        assert!(tf.transforms[0].transform.translation.x.abs() < 1e-12);
+        let (markers, state) = c.map_outputs(stamp);
+        assert_eq!(state.landmark_ids, vec![1]);
+        assert_eq!(markers.markers[0].points.len(), 1);
+        assert_eq!(c.path_output().poses.len(), 1);
+        assert!(!c.pose_dirty && !c.map_dirty && !c.path_dirty);
+    }
+}
