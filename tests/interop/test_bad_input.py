@@ -21,7 +21,7 @@ REASONS = {
     "invalid_id": r"invalid id|id .*< ?-1|below -1",
     "detection_stamp_backwards": r"backwards|older than|out of order",
     "detection_unexpected_frame": r"frame",
-    "too_many_detections": r"too many",
+    "too_many_detections": r"too many|more than max_detections",
     "bad_sensor_pose": r"sensor[_ ]pose",
     "odometry_unexpected_frame": r"frame",
     "odometry_stamp_not_increasing": r"not (after|increasing)|backwards|stamp",
@@ -78,6 +78,12 @@ def test_bad_input_is_dropped_with_a_warning(peer, launcher):
             return
         kind, build, reason = schedule[k]
         t = ev[1]
+        if reason == "detection_stamp_backwards":
+            # Backwards relative to what slam_node has applied: wait until its estimate is
+            # past the stale stamp (its odometry stream may lag behind ours).
+            wait_until(lambda: any(stamp_ns(m.header.stamp) > T0_NS + 1_000_000_000
+                                   for m in feed.pose.msgs), 20,
+                       "slam/pose past t0 + 1 s", on_timeout=launcher.describe)
         if kind == "bad_sensor_pose":
             m = scan_msg(t + 10_000_000, [(2.0, 0.3, 109)], world)
             m.sensor_pose_on_robot.position.x = float("inf")
