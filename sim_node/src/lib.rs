@@ -22,9 +22,8 @@ pub mod simulator;
 pub mod stats;
 pub mod world;
 
-// The ROS 2 shell is added by its owner:
-// #[cfg(feature = "ros")]
-// pub mod node;
+#[cfg(feature = "ros")]
+pub mod node;
 
 #[cfg(test)]
 mod scenario_files;

@@ -1,0 +1,275 @@
+//! The ROS 2 parameters of the `sim_node` binary (`config/sim_node.yaml`).
+//!
+//! Every field is a parameter of the same (dotted) name, settable in a params file under
+//! `sim_node: ros__parameters:` or with `-p name:=value`. `use_sim_time` is not part of this
+//! struct: the simulator *is* the clock source and always stamps in simulated time.
+
+use serde::{Deserialize, Serialize};
+
+use super::convert::Frames;
+
+/// Frame names (`frames.map`, `frames.odom`, `frames.base_link`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrameParams {
+    /// World frame of the truth.
+    pub map: String,
+    /// Odometry frame (parent of `/tf` odom → base_link).
+    pub odom: String,
+    /// Robot frame; also the frame of the detections.
+    pub base_link: String,
+}
+
+impl Default for FrameParams {
+    fn default() -> Self {
+        let f = Frames::default();
+        FrameParams {
+            map: f.map,
+            odom: f.odom,
+            base_link: f.base_link,
+        }
+    }
+}
+
+impl FrameParams {
+    /// As the converter's [`Frames`].
+    pub fn to_frames(&self) -> Frames {
+        Frames {
+            map: self.map.clone(),
+            odom: self.odom.clone(),
+            base_link: self.base_link.clone(),
+        }
+    }
+}
+
+/// Flow control: never run more than `window_steps` ahead of the estimators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlowControlParams {
+    /// `geometry_msgs/PoseWithCovarianceStamped` topics (resolved like the node's own
+    /// topics) whose stamps show how far each estimator has got. Before publishing step k
+    /// the simulator waits until every one of them that has a matched publisher reports a
+    /// stamp ≥ t_(k − window_steps). Empty: no flow control (only the reliable history).
+    pub topics: Vec<String>,
+    /// How many steps the simulator may run ahead (≥ 1). Keep `window_steps × 2 <
+    /// qos_depth` so that even a stalled subscriber's history never overflows.
+    pub window_steps: u64,
+    /// How long to wait for a lagging estimator before warning and going on, s (0 = wait
+    /// forever).
+    pub timeout_s: f64,
+}
+
+impl Default for FlowControlParams {
+    fn default() -> Self {
+        FlowControlParams {
+            topics: vec!["slam/pose".into()],
+            window_steps: 20,
+            timeout_s: 10.0,
+        }
+    }
+}
+
+/// The in-process evaluator (`evaluate: true`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluatorParams {
+    /// Namespaces of the estimators to evaluate, relative to the simulator's namespace
+    /// (`""` = the same namespace). Each gets an evaluator node named `evaluator` there,
+    /// subscribing `slam/pose` and `slam/state` and publishing `evaluation`.
+    pub namespaces: Vec<String>,
+}
+
+impl Default for EvaluatorParams {
+    fn default() -> Self {
+        EvaluatorParams {
+            namespaces: vec![String::new()],
+        }
+    }
+}
+
+/// All parameters of the simulator node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimNodeParams {
+    /// Scenario file path, or the name of a bundled scenario (`lab_yard`, `course_default`,
+    /// …).
+    pub scenario: String,
+    /// Simulator seed; −1 = the scenario's own `seed`.
+    pub seed: i64,
+    /// Simulated seconds per wall-clock second: 1.0 = real time (for RViz); larger = faster;
+    /// 0 = as fast as the flow control allows.
+    pub speed: f64,
+    /// Publish `/clock` (`rosgraph_msgs/Clock`, simulated time) for `use_sim_time` nodes.
+    pub publish_clock: bool,
+    /// Frame names.
+    pub frames: FrameParams,
+    /// History depth of the reliable `odom`, `landmark_detections` and
+    /// `ground_truth/pose` publishers.
+    pub qos_depth: u64,
+    /// Wait for at least this many subscribers on both `odom` and `landmark_detections`
+    /// before the first sample (0 = start at once; samples nobody has matched yet are lost).
+    pub min_subscribers: u64,
+    /// How long to wait for them, s (0 = forever).
+    pub match_timeout_s: f64,
+    /// Flow control.
+    pub flow_control: FlowControlParams,
+    /// Seconds to wait after the last step before exiting, for late subscribers and
+    /// retransmissions (ignored unless `exit_when_done`).
+    pub linger_s: f64,
+    /// Exit after the run (and `linger_s`); otherwise keep the node (and the latched
+    /// ground truth) up until SIGINT/SIGTERM.
+    pub exit_when_done: bool,
+    /// Run the evaluator node(s) in this process.
+    pub evaluate: bool,
+    /// Evaluator settings.
+    pub evaluator: EvaluatorParams,
+}
+
+impl Default for SimNodeParams {
+    fn default() -> Self {
+        SimNodeParams {
+            scenario: "lab_yard".into(),
+            seed: -1,
+            speed: 1.0,
+            publish_clock: true,
+            frames: FrameParams::default(),
+            qos_depth: 1000,
+            min_subscribers: 1,
+            match_timeout_s: 60.0,
+            flow_control: FlowControlParams::default(),
+            linger_s: 1.0,
+            exit_when_done: false,
+            evaluate: true,
+            evaluator: EvaluatorParams::default(),
+        }
+    }
+}
+
+impl SimNodeParams {
+    /// Checks the values; the message names the parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.scenario.trim().is_empty() {
+            return Err("`scenario` must name a scenario file or a bundled scenario".into());
+        }
+        if self.seed < -1 {
+            return Err(format!(
+                "`seed` must be ≥ 0, or −1 for the scenario's seed, got {}",
+                self.seed
+            ));
+        }
+        if !(self.speed.is_finite() && self.speed >= 0.0) {
+            return Err(format!(
+                "`speed` must be ≥ 0 (0 = as fast as possible), got {}",
+                self.speed
+            ));
+        }
+        for (key, v) in [
+            ("match_timeout_s", self.match_timeout_s),
+            ("flow_control.timeout_s", self.flow_control.timeout_s),
+            ("linger_s", self.linger_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("`{key}` must be ≥ 0 s, got {v}"));
+            }
+        }
+        if self.qos_depth == 0 || self.qos_depth > 100_000 {
+            return Err(format!(
+                "`qos_depth` must be in 1..=100000, got {}",
+                self.qos_depth
+            ));
+        }
+        if self.flow_control.window_steps == 0 {
+            return Err("`flow_control.window_steps` must be ≥ 1".into());
+        }
+        for (key, name) in [
+            ("frames.map", &self.frames.map),
+            ("frames.odom", &self.frames.odom),
+            ("frames.base_link", &self.frames.base_link),
+        ] {
+            if name.is_empty() || name.starts_with('/') || name.contains(char::is_whitespace) {
+                return Err(format!(
+                    "`{key}` must be a non-empty frame name without a leading `/` or \
+                     spaces, got {name:?}"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The seed to use for a scenario whose own seed is `scenario_seed`.
+    pub fn effective_seed(&self, scenario_seed: u64) -> u64 {
+        u64::try_from(self.seed).unwrap_or(scenario_seed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        let p = SimNodeParams::default();
+        p.validate().unwrap();
+        assert_eq!(p.effective_seed(7), 7);
+        assert!(p.flow_control.window_steps * 2 < p.qos_depth);
+    }
+
+    #[test]
+    fn bad_values_name_the_parameter() {
+        let mut p = SimNodeParams {
+            speed: -1.0,
+            ..Default::default()
+        };
+        assert!(p.validate().unwrap_err().contains("speed"));
+        p.speed = 0.0;
+        p.seed = -2;
+        assert!(p.validate().unwrap_err().contains("seed"));
+        p.seed = 3;
+        assert_eq!(p.effective_seed(7), 3);
+        p.frames.odom = "/odom".into();
+        assert!(p.validate().unwrap_err().contains("frames.odom"));
+        p.frames.odom = "odom".into();
+        p.qos_depth = 0;
+        assert!(p.validate().unwrap_err().contains("qos_depth"));
+    }
+
+    #[test]
+    fn the_shipped_params_file_deserializes() {
+        use msgs::runtime::{load_params, RosArgs};
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/sim_node.yaml");
+        let args = RosArgs::parse([
+            "--ros-args",
+            "--params-file",
+            file.to_str().unwrap(),
+            "-p",
+            "speed:=0.0",
+        ])
+        .unwrap();
+        let mut params = load_params(&SimNodeParams::default(), &args, "/sim_node").unwrap();
+        let _ = params.take("use_sim_time");
+        let p: SimNodeParams = params.deserialize().unwrap();
+        p.validate().unwrap();
+        assert_eq!(p.speed, 0.0);
+        assert_eq!(p.scenario, "lab_yard");
+        let defaults = SimNodeParams {
+            speed: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(
+            p, defaults,
+            "config/sim_node.yaml should spell out the defaults"
+        );
+    }
+
+    #[test]
+    fn unknown_parameters_are_errors() {
+        use msgs::runtime::{load_params, RosArgs};
+        let args = RosArgs::parse(["--ros-args", "-p", "sped:=2.0"]).unwrap();
+        let params = load_params(&SimNodeParams::default(), &args, "/sim_node").unwrap();
+        let e = params
+            .deserialize::<SimNodeParams>()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sped"), "{e}");
+    }
+}

@@ -1,0 +1,251 @@
+//! Scenario files for the node: a path, or the name of a scenario bundled into the binary.
+//!
+//! A scenario file (`config/scenarios/*.yaml`, see `config/README.md`) has the top-level
+//! keys `name`, `description`, `seed`, `simulation` and `filter`. The simulator node reads
+//! `simulation` (as a [`SimConfig`]) and `seed`; of `filter` it only reads `association`,
+//! to pick how the evaluator matches map landmarks to the truth. It never parses the rest of
+//! the filter section (that belongs to `slam_node`, which this crate does not depend on).
+
+use std::path::Path;
+
+use serde_yaml_ng::Value;
+
+use crate::config::SimConfig;
+use crate::evaluator::LandmarkMatching;
+
+/// The scenarios shipped in `config/scenarios/`, compiled in: `(name, YAML text)`.
+pub const BUNDLED: &[(&str, &str)] = &[
+    (
+        "lab_yard",
+        include_str!("../../../config/scenarios/lab_yard.yaml"),
+    ),
+    (
+        "course_default",
+        include_str!("../../../config/scenarios/course_default.yaml"),
+    ),
+    (
+        "course_consistent",
+        include_str!("../../../config/scenarios/course_consistent.yaml"),
+    ),
+    (
+        "q1_short_loop_dense",
+        include_str!("../../../config/scenarios/q1_short_loop_dense.yaml"),
+    ),
+    (
+        "q1_long_loop_dense",
+        include_str!("../../../config/scenarios/q1_long_loop_dense.yaml"),
+    ),
+    (
+        "q1_long_loop_sparse",
+        include_str!("../../../config/scenarios/q1_long_loop_sparse.yaml"),
+    ),
+    (
+        "q2_short_loop_dense",
+        include_str!("../../../config/scenarios/q2_short_loop_dense.yaml"),
+    ),
+    (
+        "q2_long_loop_dense",
+        include_str!("../../../config/scenarios/q2_long_loop_dense.yaml"),
+    ),
+    (
+        "q2_long_loop_sparse",
+        include_str!("../../../config/scenarios/q2_long_loop_sparse.yaml"),
+    ),
+    (
+        "q3_noise_smaller",
+        include_str!("../../../config/scenarios/q3_noise_smaller.yaml"),
+    ),
+    (
+        "q3_noise_equal",
+        include_str!("../../../config/scenarios/q3_noise_equal.yaml"),
+    ),
+    (
+        "q3_noise_larger",
+        include_str!("../../../config/scenarios/q3_noise_larger.yaml"),
+    ),
+];
+
+/// A scenario problem; the message names the file (or bundled name) and the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("scenario {source_name}: {message}")]
+pub struct ScenarioError {
+    /// The path or bundled name.
+    pub source_name: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// What the simulator and evaluator nodes need from a scenario file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeScenario {
+    /// `name`.
+    pub name: String,
+    /// Where it came from (path, or `bundled:NAME`).
+    pub source: String,
+    /// `seed`.
+    pub seed: u64,
+    /// `simulation`, validated.
+    pub simulation: SimConfig,
+    /// How the evaluator matches map landmarks to the truth (from `filter.association`:
+    /// `known` → by ID, anything else → by the detection that initialized them).
+    pub matching: LandmarkMatching,
+    /// The raw `filter` section (for callers that run a filter on it).
+    pub filter: Value,
+    /// The whole document as read.
+    pub text: String,
+}
+
+/// Names of the bundled scenarios.
+pub fn bundled_names() -> Vec<&'static str> {
+    BUNDLED.iter().map(|(n, _)| *n).collect()
+}
+
+/// Loads `spec`: an existing file path, or a bundled scenario name (`lab_yard`, …; a
+/// trailing `.yaml` is allowed).
+pub fn load(spec: &str) -> Result<NodeScenario, ScenarioError> {
+    let path = Path::new(spec);
+    if path.is_file() {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            source_name: spec.to_owned(),
+            message: format!("cannot read: {e}"),
+        })?;
+        return parse(&text, spec);
+    }
+    let name = spec.strip_suffix(".yaml").unwrap_or(spec);
+    if !spec.contains('/') {
+        if let Some((n, text)) = BUNDLED.iter().find(|(n, _)| *n == name) {
+            return parse(text, &format!("bundled:{n}"));
+        }
+    }
+    Err(ScenarioError {
+        source_name: spec.to_owned(),
+        message: format!(
+            "no such file, and not a bundled scenario name (bundled: {})",
+            bundled_names().join(", ")
+        ),
+    })
+}
+
+/// Parses a scenario document; `source` names it in errors.
+pub fn parse(text: &str, source: &str) -> Result<NodeScenario, ScenarioError> {
+    let err = |message: String| ScenarioError {
+        source_name: source.to_owned(),
+        message,
+    };
+    let doc: Value = serde_yaml_ng::from_str(text).map_err(|e| err(format!("not YAML: {e}")))?;
+    let map = doc
+        .as_mapping()
+        .ok_or_else(|| err("the document is not a mapping".into()))?;
+    for key in map.keys() {
+        let k = key.as_str().unwrap_or_default();
+        if !["name", "description", "seed", "simulation", "filter"].contains(&k) {
+            return Err(err(format!(
+                "unknown top-level key `{}` (expected name, description, seed, simulation, filter)",
+                serde_yaml_ng::to_string(key).unwrap_or_default().trim()
+            )));
+        }
+    }
+    let name = doc
+        .get("name")
+        .and_then(Value::as_str)
+        .ok_or_else(|| err("`name` is missing or not a string".into()))?
+        .to_owned();
+    let seed = doc
+        .get("seed")
+        .and_then(Value::as_u64)
+        .ok_or_else(|| err("`seed` is missing or not an unsigned integer".into()))?;
+    let sim_value = doc
+        .get("simulation")
+        .ok_or_else(|| err("`simulation` is missing".into()))?;
+    let simulation: SimConfig = serde_yaml_ng::from_value(sim_value.clone())
+        .map_err(|e| err(format!("`simulation`: {e}")))?;
+    simulation
+        .validate()
+        .map_err(|e| err(format!("`simulation`: {e}")))?;
+    let filter = doc
+        .get("filter")
+        .cloned()
+        .ok_or_else(|| err("`filter` is missing".into()))?;
+    let matching = match filter.get("association") {
+        None => LandmarkMatching::KnownIds,
+        Some(Value::String(s)) if s == "known" => LandmarkMatching::KnownIds,
+        Some(Value::String(_)) => LandmarkMatching::ByInitialization,
+        Some(_) => return Err(err("`filter.association` is not a string".into())),
+    };
+    Ok(NodeScenario {
+        name,
+        source: source.to_owned(),
+        seed,
+        simulation,
+        matching,
+        filter,
+        text: text.to_owned(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_bundled_scenario_loads() {
+        for (name, _) in BUNDLED {
+            let s = load(name).unwrap();
+            assert_eq!(s.name, *name);
+            assert_eq!(s.source, format!("bundled:{name}"));
+        }
+        let lab = load("lab_yard.yaml").unwrap();
+        assert_eq!(lab.seed, 7);
+        assert_eq!(lab.simulation.dt_s, 0.25);
+        assert_eq!(lab.matching, LandmarkMatching::KnownIds);
+        assert_eq!(
+            load("q2_short_loop_dense").unwrap().matching,
+            LandmarkMatching::ByInitialization
+        );
+    }
+
+    #[test]
+    fn bundled_list_matches_the_directory() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/scenarios");
+        let mut files: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| {
+                let p = e.unwrap().path();
+                (p.extension()? == "yaml").then(|| p.file_stem().unwrap().to_str().unwrap().into())
+            })
+            .collect();
+        files.sort();
+        let mut names: Vec<String> = bundled_names().iter().map(|s| s.to_string()).collect();
+        names.sort();
+        assert_eq!(files, names);
+    }
+
+    #[test]
+    fn a_path_is_read_from_disk() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/scenarios/course_default.yaml");
+        let s = load(path.to_str().unwrap()).unwrap();
+        assert_eq!(s.name, "course_default");
+        assert_eq!(s.source, path.to_str().unwrap());
+    }
+
+    #[test]
+    fn errors_name_the_problem() {
+        let e = load("no_such_scenario").unwrap_err().to_string();
+        assert!(
+            e.contains("no_such_scenario") && e.contains("lab_yard"),
+            "{e}"
+        );
+        let e = load("/nonexistent/lab_yard.yaml").unwrap_err().to_string();
+        assert!(e.contains("no such file"), "{e}");
+        let text = BUNDLED[0].1.replace("dt_s: 0.25", "dt_s: -0.25");
+        let e = parse(&text, "x.yaml").unwrap_err().to_string();
+        assert!(e.contains("x.yaml") && e.contains("dt_s"), "{e}");
+        let text = format!("{}\nextra: 1\n", BUNDLED[0].1);
+        let e = parse(&text, "x.yaml").unwrap_err().to_string();
+        assert!(e.contains("extra"), "{e}");
+        let text = BUNDLED[0].1.replace("seed: 7", "seed: -7");
+        let e = parse(&text, "x.yaml").unwrap_err().to_string();
+        assert!(e.contains("seed"), "{e}");
+    }
+}

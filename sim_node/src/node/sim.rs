@@ -1,0 +1,653 @@
+//! The simulator node: runs a [`Simulator`] and publishes its estimator-facing outputs.
+//!
+//! Order of publication for step `k` (stamp `t_k = k·dt_ns`): `/clock` = `t_k`, then `odom`,
+//! then (when the sensor fired) `landmark_detections`, then `/tf` and `ground_truth/pose`.
+//! Step 0 (the start, `t = 0`) publishes the initial odometry (zero twist) so that a
+//! subscriber has its time origin before the first motion; `ground_truth/landmarks` is
+//! published once, latched, before it.
+//!
+//! Nothing is ever dropped:
+//! * the reliable publishers wait (asynchronously) whenever RustDDS's send window is full and
+//!   retry `WouldBlock`, never skipping a sample;
+//! * before the first sample the node waits for `min_subscribers` subscribers on both `odom`
+//!   and `landmark_detections` (and, with `wait_for_flow_publishers`, for a publisher on
+//!   every flow-control topic);
+//! * flow control: before step `k` it waits until every watched estimator pose topic reports a
+//!   stamp ≥ `t_(k − window_steps)`, so the subscribers' histories (`qos_depth`) cannot
+//!   overflow however slow the estimator is. With `speed > 0` steps are also paced on the
+//!   wall clock (`t_k / speed` after the start).
+//!
+//! Whatever the pacing, every subscriber sees the same messages in the same order per topic,
+//! so the estimate is deterministic.
+
+use std::future::Future;
+use std::time::{Duration, Instant};
+
+use futures::StreamExt;
+use msgs::builtin_interfaces::Time;
+use msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
+use msgs::mrpt_msgs::ObservationRangeBearing;
+use msgs::nav_msgs::Odometry as OdometryMsg;
+use msgs::runtime::clock::ClockPublisher;
+use msgs::runtime::logging::{RateLimitedLog, Rosout};
+use msgs::runtime::{pubsub, qos, shutdown, LogLevel, NodeIdentity, RosArgs, RuntimeError};
+use msgs::tf2_msgs::TFMessage;
+use msgs::visualization_msgs::MarkerArray;
+use ros2_client::{Context, Node, NodeOptions, Publisher, Subscription, WriteError};
+use serde::Serialize;
+use tokio::sync::watch;
+
+use super::convert::{self, DeadReckoning, Frames, StepClock};
+use super::params::SimNodeParams;
+use super::scenario::NodeScenario;
+use crate::simulator::Simulator;
+
+/// Errors that end the simulator node.
+#[derive(Debug, thiserror::Error)]
+pub enum SimNodeError {
+    /// DDS / runtime set-up failed.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+    /// Invalid parameters or scenario.
+    #[error("{0}")]
+    Config(String),
+    /// A publisher failed for good (not a full send window, which is retried).
+    #[error("publishing on {topic} failed: {reason}")]
+    Publish {
+        /// The topic.
+        topic: String,
+        /// The error.
+        reason: String,
+    },
+}
+
+/// Live progress of the run (for progress bars).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SimProgress {
+    /// Steps published so far (0 before the start).
+    pub step: u64,
+    /// Steps of the run.
+    pub total_steps: u64,
+    /// Simulated time of the last step, s.
+    pub time_s: f64,
+    /// Detections published so far.
+    pub detections: u64,
+    /// The run is over (all steps published and, if flow control is on, consumed).
+    pub done: bool,
+}
+
+/// What a finished run did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SimRunSummary {
+    /// Steps published (excluding the initial odometry at t = 0).
+    pub steps: u64,
+    /// Detection messages (scans) published.
+    pub scans: u64,
+    /// Single detections published.
+    pub detections: u64,
+    /// Stamp of the last step.
+    pub final_stamp: Time,
+    /// Steps before which the flow control had to wait for an estimator.
+    pub flow_control_waits: u64,
+    /// Flow-control waits that gave up after `flow_control.timeout_s`.
+    pub flow_control_timeouts: u64,
+    /// `WouldBlock` retries of the reliable publishers (full send window).
+    pub publish_retries: u64,
+    /// Wall-clock time from the first sample to the end of the run, s.
+    pub wall_time_s: f64,
+    /// `true` if the run was interrupted by the stop future before its end.
+    pub interrupted: bool,
+}
+
+/// Everything [`run_sim_node`] needs besides the DDS context.
+pub struct SimNodeSetup {
+    /// Remapping rules (and `__ns`/`__node`, already applied in `identity`).
+    pub args: RosArgs,
+    /// The node's name and namespace.
+    pub identity: NodeIdentity,
+    /// Node options (rosout, declared parameters).
+    pub options: NodeOptions,
+    /// Parameters (validated by [`run_sim_node`]).
+    pub params: SimNodeParams,
+    /// The scenario to run.
+    pub scenario: NodeScenario,
+    /// Minimum rosout level.
+    pub log_level: Option<LogLevel>,
+    /// Wait for a publisher on every flow-control topic before the first sample.
+    pub wait_for_flow_publishers: bool,
+    /// Where to report progress, if anywhere.
+    pub progress: Option<watch::Sender<SimProgress>>,
+}
+
+impl SimNodeSetup {
+    /// A setup with default options for `identity`, parameters and scenario.
+    pub fn new(identity: NodeIdentity, params: SimNodeParams, scenario: NodeScenario) -> Self {
+        SimNodeSetup {
+            args: RosArgs::default(),
+            identity,
+            options: NodeOptions::new().enable_rosout(true),
+            params,
+            scenario,
+            log_level: None,
+            wait_for_flow_publishers: false,
+            progress: None,
+        }
+    }
+}
+
+/// The reliable publishers of one node, with `WouldBlock` retries.
+struct Out<M: Serialize> {
+    publisher: Publisher<M>,
+    topic: String,
+}
+
+impl<M: Serialize> Out<M> {
+    fn new(publisher: Publisher<M>, topic: String) -> Self {
+        Out { publisher, topic }
+    }
+
+    /// Publishes `msg`, waiting while the send window is full; counts the retries.
+    async fn send(
+        &self,
+        mut msg: M,
+        retries: &mut u64,
+        warn: &RateLimitedLog,
+        rosout: &Rosout,
+    ) -> Result<(), SimNodeError> {
+        loop {
+            match self.publisher.async_publish(msg).await {
+                Ok(()) => return Ok(()),
+                Err(WriteError::WouldBlock { data }) => {
+                    *retries += 1;
+                    warn.warn_rosout(rosout, &format!("would-block {}", self.topic), || {
+                        format!(
+                            "{}: send window full (a subscriber is not acknowledging); \
+                             waiting, nothing is dropped",
+                            self.topic
+                        )
+                    });
+                    msg = data;
+                    tokio::time::sleep(Duration::from_millis(5)).await;
+                }
+                Err(e) => {
+                    return Err(SimNodeError::Publish {
+                        topic: self.topic.clone(),
+                        reason: e.to_string(),
+                    })
+                }
+            }
+        }
+    }
+}
+
+/// Follows the stamps of one estimator pose topic (flow control).
+struct StampWatch {
+    topic: String,
+    subscription: Subscription<PoseWithCovarianceStamped>,
+    latest_ns: Option<i64>,
+}
+
+impl StampWatch {
+    /// Takes everything queued; returns the latest stamp seen so far.
+    fn drain(&mut self) -> Option<i64> {
+        while let Ok(Some((msg, _))) = self.subscription.take() {
+            let ns = msg.header.stamp.to_nanos();
+            self.latest_ns = Some(self.latest_ns.map_or(ns, |l| l.max(ns)));
+        }
+        self.latest_ns
+    }
+
+    /// Is anybody publishing on the topic (or has anybody)?
+    fn active(&mut self, node: &Node) -> bool {
+        self.drain().is_some() || node.publisher_count(&self.topic) > 0
+    }
+
+    /// Waits until the latest stamp is ≥ `target_ns`; `false` on timeout.
+    async fn wait_for(&mut self, target_ns: i64, timeout: Option<Duration>) -> bool {
+        let deadline = timeout.map(|t| tokio::time::Instant::now() + t);
+        loop {
+            if self.drain().is_some_and(|l| l >= target_ns) {
+                return true;
+            }
+            let slice = Duration::from_millis(50);
+            let slice = match deadline {
+                Some(d) => {
+                    let now = tokio::time::Instant::now();
+                    if now >= d {
+                        return false;
+                    }
+                    slice.min(d - now)
+                }
+                None => slice,
+            };
+            let stream = self.subscription.async_stream();
+            futures::pin_mut!(stream);
+            if let Ok(Some(Ok((msg, _)))) = tokio::time::timeout(slice, stream.next()).await {
+                let ns = msg.header.stamp.to_nanos();
+                self.latest_ns = Some(self.latest_ns.map_or(ns, |l| l.max(ns)));
+            }
+        }
+    }
+}
+
+fn secs(s: f64) -> Option<Duration> {
+    (s > 0.0).then(|| Duration::from_secs_f64(s))
+}
+
+/// Waits until `publisher` has at least `n` matched subscribers.
+async fn wait_for_subscribers<M: Serialize>(
+    node: &Node,
+    out: &Out<M>,
+    n: u64,
+    timeout: Option<Duration>,
+) -> Result<(), RuntimeError> {
+    if n == 0 {
+        return Ok(());
+    }
+    let forever = Duration::from_secs(365 * 24 * 3600);
+    let started = tokio::time::Instant::now();
+    pubsub::wait_for_subscriber(node, &out.publisher, &out.topic, timeout.unwrap_or(forever))
+        .await?;
+    // The first match is known; now the count is meaningful (no error log).
+    loop {
+        if out.publisher.get_subscription_count(node) as u64 >= n {
+            return Ok(());
+        }
+        if let Some(t) = timeout {
+            if started.elapsed() >= t {
+                return Err(RuntimeError::Timeout {
+                    what: format!("{n} subscribers on {}", out.topic),
+                    timeout: t,
+                });
+            }
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// Runs the simulator node on `context` until the run is over (and, unless
+/// `exit_when_done`, until `stop` resolves), or until `stop` resolves.
+///
+/// The node is torn down in order before returning (publishers, node, spinner); the caller
+/// drops the context afterwards.
+pub async fn run_sim_node(
+    context: &Context,
+    setup: SimNodeSetup,
+    stop: impl Future<Output = ()>,
+) -> Result<SimRunSummary, SimNodeError> {
+    let SimNodeSetup {
+        args,
+        identity,
+        options,
+        params,
+        scenario,
+        log_level,
+        wait_for_flow_publishers,
+        progress,
+    } = setup;
+    params.validate().map_err(SimNodeError::Config)?;
+    let seed = params.effective_seed(scenario.seed);
+    let cfg = scenario.simulation.clone();
+    let clock = StepClock::new(cfg.dt_s)
+        .map_err(|e| SimNodeError::Config(format!("scenario {}: {e}", scenario.source)))?;
+    let sim = Simulator::new(&cfg, seed)
+        .map_err(|e| SimNodeError::Config(format!("scenario {}: {e}", scenario.source)))?;
+    let frames = params.frames.to_frames();
+
+    let mut node = msgs::runtime::context::create_node(context, &identity, options)?;
+    let spinner = tokio::spawn(
+        node.spinner()
+            .map_err(|e| {
+                SimNodeError::Runtime(RuntimeError::Node {
+                    node: identity.fully_qualified_name(),
+                    reason: format!("no spinner: {e}"),
+                })
+            })?
+            .spin(),
+    );
+    let rosout = Rosout::new(&node, &identity, log_level);
+
+    let built = build(&mut node, &args, &params).map_err(SimNodeError::Runtime);
+    let mut io = match built {
+        Ok(io) => io,
+        Err(e) => {
+            shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
+            return Err(e);
+        }
+    };
+
+    let mut summary = SimRunSummary::default();
+    let mut interrupted = false;
+    let result = {
+        let work = simulate(
+            &node,
+            &mut io,
+            &rosout,
+            &params,
+            &scenario,
+            wait_for_flow_publishers,
+            sim,
+            clock,
+            &frames,
+            progress.as_ref(),
+            &mut summary,
+        );
+        tokio::pin!(work);
+        tokio::pin!(stop);
+        let finished = tokio::select! {
+            r = &mut work => Some(r),
+            _ = &mut stop => None,
+        };
+        match finished {
+            Some(Ok(())) => {
+                if params.exit_when_done {
+                    tokio::time::sleep(Duration::from_secs_f64(params.linger_s)).await;
+                } else {
+                    rosout.info(
+                        "run complete; the latched ground truth stays up until SIGINT/SIGTERM",
+                    );
+                    stop.await;
+                }
+                Ok(())
+            }
+            Some(Err(e)) => Err(e),
+            None => {
+                interrupted = true;
+                rosout.info("stopping before the end of the run");
+                Ok(())
+            }
+        }
+    };
+    summary.interrupted = interrupted;
+    drop(io);
+    shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
+    result.map(|()| summary)
+}
+
+/// The node's publishers and flow-control subscriptions.
+struct Io {
+    odom: Out<OdometryMsg>,
+    detections: Out<ObservationRangeBearing>,
+    truth_pose: Out<PoseStamped>,
+    truth_landmarks: Out<MarkerArray>,
+    tf: Out<TFMessage>,
+    clock: Option<ClockPublisher>,
+    watches: Vec<StampWatch>,
+}
+
+fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, RuntimeError> {
+    let depth = params.qos_depth as usize;
+    let sensor = qos::sensor_reliable(depth);
+    let (p, t) = pubsub::create_publisher::<OdometryMsg>(node, args, "odom", &sensor)?;
+    let odom = Out::new(p, t);
+    let (p, t) = pubsub::create_publisher::<ObservationRangeBearing>(
+        node,
+        args,
+        "landmark_detections",
+        &sensor,
+    )?;
+    let detections = Out::new(p, t);
+    let (p, t) = pubsub::create_publisher::<PoseStamped>(node, args, "ground_truth/pose", &sensor)?;
+    let truth_pose = Out::new(p, t);
+    let (p, t) = pubsub::create_publisher::<MarkerArray>(
+        node,
+        args,
+        "ground_truth/landmarks",
+        &qos::latched(),
+    )?;
+    let truth_landmarks = Out::new(p, t);
+    let (p, t) = pubsub::create_publisher::<TFMessage>(node, args, "/tf", &qos::tf())?;
+    let tf = Out::new(p, t);
+    let clock = if params.publish_clock {
+        Some(ClockPublisher::new(node)?)
+    } else {
+        None
+    };
+    let mut watches = Vec::new();
+    for topic in &params.flow_control.topics {
+        let (subscription, topic) = pubsub::create_subscription::<PoseWithCovarianceStamped>(
+            node,
+            args,
+            topic,
+            &qos::sensor_reliable(depth),
+        )?;
+        watches.push(StampWatch {
+            topic,
+            subscription,
+            latest_ns: None,
+        });
+    }
+    Ok(Io {
+        odom,
+        detections,
+        truth_pose,
+        truth_landmarks,
+        tf,
+        clock,
+        watches,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+async fn simulate(
+    node: &Node,
+    io: &mut Io,
+    rosout: &Rosout,
+    params: &SimNodeParams,
+    scenario: &NodeScenario,
+    wait_for_flow_publishers: bool,
+    mut sim: Simulator,
+    clock: StepClock,
+    frames: &Frames,
+    progress: Option<&watch::Sender<SimProgress>>,
+    summary: &mut SimRunSummary,
+) -> Result<(), SimNodeError> {
+    let warn = RateLimitedLog::per_second();
+    let total = sim.total_steps();
+    let cfg = sim.config().clone();
+    let report = |p: SimProgress| {
+        if let Some(tx) = progress {
+            tx.send_replace(p);
+        }
+    };
+    report(SimProgress {
+        total_steps: total,
+        ..SimProgress::default()
+    });
+    rosout.info(&format!(
+        "scenario {} ({}), seed {}: {} steps of {} s, publishing {} and {}",
+        scenario.name,
+        scenario.source,
+        sim.seed(),
+        total,
+        cfg.dt_s,
+        io.odom.topic,
+        io.detections.topic
+    ));
+
+    // Latched truth first: late subscribers get it whenever they join.
+    let mut retries = 0;
+    io.truth_landmarks
+        .send(
+            convert::truth_landmarks_msg(Time::ZERO, frames, sim.landmarks()),
+            &mut retries,
+            &warn,
+            rosout,
+        )
+        .await?;
+
+    let match_timeout = secs(params.match_timeout_s);
+    if params.min_subscribers > 0 {
+        rosout.info(&format!(
+            "waiting for {} subscriber(s) on {} and {}",
+            params.min_subscribers, io.odom.topic, io.detections.topic
+        ));
+    }
+    wait_for_subscribers(node, &io.odom, params.min_subscribers, match_timeout).await?;
+    wait_for_subscribers(node, &io.detections, params.min_subscribers, match_timeout).await?;
+    if wait_for_flow_publishers {
+        for w in &io.watches {
+            let forever = Duration::from_secs(365 * 24 * 3600);
+            pubsub::wait_for_publisher(
+                node,
+                &w.subscription,
+                &w.topic,
+                match_timeout.unwrap_or(forever),
+            )
+            .await?;
+        }
+    }
+
+    let started = Instant::now();
+    let mut dr = DeadReckoning::new(sim.initial_pose(), cfg.odometry_noise_std);
+    let flow_timeout = secs(params.flow_control.timeout_s);
+    let window = params.flow_control.window_steps;
+
+    // Step 0: the time origin.
+    let t0 = clock.stamp(0);
+    if let Some(c) = &io.clock {
+        let _ = c.publish(t0);
+    }
+    io.odom
+        .send(
+            convert::odometry_msg(t0, frames, &dr, 0.0, 0.0),
+            &mut retries,
+            &warn,
+            rosout,
+        )
+        .await?;
+    io.tf
+        .send(
+            convert::odom_tf_msg(t0, frames, &dr),
+            &mut retries,
+            &warn,
+            rosout,
+        )
+        .await?;
+    io.truth_pose
+        .send(
+            convert::truth_pose_msg(t0, frames, sim.initial_pose()),
+            &mut retries,
+            &warn,
+            rosout,
+        )
+        .await?;
+
+    let mut detections = 0u64;
+    while let Some(step) = sim.step() {
+        let k = sim.steps_done();
+        let stamp = clock.stamp(k);
+        if params.speed > 0.0 {
+            let due = started + Duration::from_secs_f64(step.time_s / params.speed);
+            tokio::time::sleep_until(due.into()).await;
+        }
+        if k > window {
+            let target = clock.stamp_ns(k - window);
+            let mut waited = false;
+            for w in &mut io.watches {
+                if !w.active(node) || w.drain().is_some_and(|l| l >= target) {
+                    continue;
+                }
+                waited = true;
+                if !w.wait_for(target, flow_timeout).await {
+                    summary.flow_control_timeouts += 1;
+                    warn.warn_rosout(rosout, &format!("flow {}", w.topic), || {
+                        format!(
+                            "{} has not reached t = {} s after {:?}; going on (its subscriber \
+                             may lose samples if it stays behind by more than qos_depth)",
+                            w.topic,
+                            convert::format_stamp(Time::from_nanos(target)),
+                            flow_timeout.unwrap_or_default()
+                        )
+                    });
+                }
+            }
+            if waited {
+                summary.flow_control_waits += 1;
+            }
+        }
+        if let Some(c) = &io.clock {
+            let _ = c.publish(stamp);
+        }
+        dr.advance(&step.odometry);
+        io.odom
+            .send(
+                convert::odometry_msg(
+                    stamp,
+                    frames,
+                    &dr,
+                    step.odometry.v_mps,
+                    step.odometry.omega_radps,
+                ),
+                &mut retries,
+                &warn,
+                rosout,
+            )
+            .await?;
+        if let Some(scan) = &step.scan {
+            io.detections
+                .send(
+                    convert::detections_msg(stamp, frames, scan, &cfg.sensor),
+                    &mut retries,
+                    &warn,
+                    rosout,
+                )
+                .await?;
+            summary.scans += 1;
+            detections += scan.detections.len() as u64;
+        }
+        io.tf
+            .send(
+                convert::odom_tf_msg(stamp, frames, &dr),
+                &mut retries,
+                &warn,
+                rosout,
+            )
+            .await?;
+        io.truth_pose
+            .send(
+                convert::truth_pose_msg(stamp, frames, step.truth.pose),
+                &mut retries,
+                &warn,
+                rosout,
+            )
+            .await?;
+        summary.steps = k;
+        summary.final_stamp = stamp;
+        report(SimProgress {
+            step: k,
+            total_steps: total,
+            time_s: step.time_s,
+            detections,
+            done: false,
+        });
+    }
+    summary.detections = detections;
+
+    // Wait until the estimators have consumed the last step.
+    let last = clock.stamp_ns(summary.steps);
+    for w in &mut io.watches {
+        if w.active(node) && !w.wait_for(last, flow_timeout).await {
+            summary.flow_control_timeouts += 1;
+            rosout.warn(&format!(
+                "{} did not reach the last stamp {} s",
+                w.topic,
+                convert::format_stamp(Time::from_nanos(last))
+            ));
+        }
+    }
+    summary.publish_retries = retries;
+    summary.wall_time_s = started.elapsed().as_secs_f64();
+    report(SimProgress {
+        step: summary.steps,
+        total_steps: total,
+        time_s: summary.steps as f64 * cfg.dt_s,
+        detections,
+        done: true,
+    });
+    rosout.info(&format!(
+        "published {} steps, {} scans, {} detections in {:.2} s wall time",
+        summary.steps, summary.scans, summary.detections, summary.wall_time_s
+    ));
+    Ok(())
+}
