@@ -72,6 +72,7 @@ def _hard_timeout(request):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "timeout(seconds): per-test hard limit")
+    config.addinivalue_line("markers", "known_issue_strict: a known issue run strictly")
 
 
 def new_domain():
@@ -353,3 +354,16 @@ def peer(domain):
     p = RosPeer(domain)
     yield p
     p.close()
+
+
+# --------------------------------------------------------------------------- known issues
+STRICT = os.environ.get("INTEROP_STRICT", "0") == "1"
+
+
+def known_issue(reason):
+    """Marks a check that fails because of an interop problem already reported against our
+    nodes: it runs, and shows as xfailed (XPASS once fixed). INTEROP_STRICT=1 makes it a
+    plain test again, so that the problem fails the suite."""
+    if STRICT:
+        return pytest.mark.known_issue_strict
+    return pytest.mark.xfail(reason=f"known interop issue: {reason}", strict=False)

@@ -6,10 +6,11 @@ and slam_node is told the true start in map (`-p initial_pose:=…`), so its map
 /tf must come out as A⁻¹.
 """
 import math
+import time
 
 import numpy as np
 
-from conftest import CONFIG_DIR, wait_until
+from conftest import CONFIG_DIR, known_issue, wait_until
 from feeder import T0_NS, Feed, World, odom_msg, scan_msg
 from geometry import Transform, pose_error, stamp_ns, yaw_of
 
@@ -30,13 +31,36 @@ def odom_pose(map_pose):
     return (A * Transform.from_xy_yaw(*map_pose)).xy_yaw()
 
 
+def handshake(feed, launcher, world, ids=True):
+    """Publishes the first odometry and a scan at the same stamp t0, and waits until
+    slam_node has turned each into an output (slam/pose, then slam/state with landmarks).
+
+    Needed because a sample that a Fast DDS writer sends in the first moments after it has
+    matched slam_node's reader is only delivered at the writer's next heartbeat, 3 s later
+    (see test_first_samples_after_match_are_not_delayed); with the time origin and the first
+    map confirmed, the rest of the feed can be published at full speed."""
+    pose = world.pose_at(0.0)
+    feed.publish("odom", odom_msg(T0_NS, odom_pose(pose), world.v_mps, world.omega_radps))
+    wait_until(lambda: launcher.assert_alive() or any(
+        stamp_ns(m.header.stamp) == T0_NS for m in feed.pose.msgs), 15,
+        "slam/pose at t0 (the first odometry)", on_timeout=launcher.describe)
+    rng = __import__("random").Random(world.seed + 1)
+    feed.publish("scan", scan_msg(T0_NS, world.scan(pose, rng, ids), world))
+    wait_until(lambda: launcher.assert_alive() or any(
+        stamp_ns(m.header.stamp) == T0_NS and len(m.landmark_ids) > 0 for m in feed.state.msgs),
+        15, "slam/state with landmarks at t0 (the first scan)", on_timeout=launcher.describe)
+
+
 def run_feed(peer, launcher, world, ids=True, extra=None):
     """Publishes the world's events (odometry in the odom frame) and waits for the estimate
-    at the final stamp. `extra(k, feed)` may publish more after event k."""
+    at the final stamp. `extra(k, ev, feed)` may publish more after event k."""
     feed = Feed(peer)
     feed.wait_matched(launcher.describe)
+    handshake(feed, launcher, world, ids)
     events = world.events(STEPS, ids=ids)
     for k, ev in enumerate(events):
+        if k == 0:
+            continue  # the handshake's odometry
         if ev[0] == "odom":
             _, t, pose, v, w = ev
             feed.publish("odom", odom_msg(t, odom_pose(pose), v, w))
@@ -120,3 +144,23 @@ def test_unknown_ids_nearest_neighbour(peer, launcher):
         used.add(j)
     check_map_to_odom(feed, final)
     assert slam.alive()
+
+
+@known_issue("a sample that an rclpy (Fast DDS) publisher sends right after it has matched "
+             "slam_node's subscription usually reaches slam_node only 3.0 s later (Fast DDS's "
+             "heartbeat period): it is dropped while slam_node (RustDDS) has not yet matched "
+             "the writer, and RustDDS's preemptive ACKNACK on matching does not make Fast DDS "
+             "resend it")
+def test_first_samples_after_match_are_not_delayed(peer, launcher):
+    """A publisher that starts right after the match (as `ros2 topic pub` or a driver does)
+    must not lose max_detection_wait_s (1 s) of input: measure the first odometry's latency."""
+    world = World(start=START)
+    start_slam(launcher)
+    feed = Feed(peer)
+    feed.wait_matched(launcher.describe)
+    t0 = time.monotonic()
+    feed.publish("odom", odom_msg(T0_NS, odom_pose(world.pose_at(0.0)), 0.5, 0.2), pause_s=0)
+    wait_until(lambda: launcher.assert_alive() or len(feed.pose) > 0, 15,
+               "slam/pose for the first odometry", poll=0.005, on_timeout=launcher.describe)
+    latency = time.monotonic() - t0
+    assert latency < 1.0, f"the first odometry took {latency:.2f} s to produce slam/pose"
