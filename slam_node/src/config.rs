@@ -27,6 +27,10 @@ pub enum AssociationMode {
     /// Nearest neighbour on the squared Mahalanobis distance, gated by
     /// `mahalanobis_threshold`; no match within it creates a landmark.
     NearestNeighbour,
+    /// Joint Compatibility Branch and Bound (Neira & Tardós 2001): the largest jointly
+    /// compatible set of pairings within `mahalanobis_threshold`
+    /// (see [`crate::association::jcbb`]).
+    Jcbb,
 }
 
 /// Whether re-observations correct the state.
@@ -134,6 +138,25 @@ pub struct FilterConfig {
     /// Bearing-only parameters (used with `measurement: bearing_only`).
     #[serde(default)]
     pub bearing_only: crate::bearing_only::BearingOnlyConfig,
+    /// "Create new" gate on `min d²` (Bailey's GATE_AUGMENT), ≥ `mahalanobis_threshold`:
+    /// an unassociated detection closer than this to some landmark creates nothing.
+    /// Default: `mahalanobis_threshold`. See [`crate::association::gating`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub new_landmark_threshold: Option<f64>,
+    /// Innovation gate `χ²₂(p)` on every fused pairing, in every association mode; in
+    /// (0, 1). Default: off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub innovation_gate_probability: Option<f64>,
+    /// JCBB search-effort bound: interpretation-tree nodes per scan (≥ 1).
+    #[serde(default = "crate::association::default_jcbb_max_nodes")]
+    pub jcbb_max_nodes: u64,
+    /// Sightings that confirm a new landmark (≥ 1; 1 = confirmed at first sighting).
+    #[serde(default = "crate::map_management::default_confirm_count")]
+    pub confirm_count: u32,
+    /// Scans (the creating one included) within which a tentative landmark must reach
+    /// `confirm_count` sightings, or be removed; ≥ `confirm_count`. Default: `confirm_count`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirm_window_scans: Option<u32>,
 }
 
 impl FilterConfig {
@@ -200,7 +223,7 @@ impl FilterConfig {
                 self.association
             ));
         }
-        Ok(())
+        crate::association::validate_config(self)
     }
 
     /// Motion noise as the model module wants it.

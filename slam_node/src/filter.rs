@@ -12,7 +12,7 @@ use std::collections::HashMap;
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::angle::wrap_angle;
-use crate::association::{self, Candidate, Decision};
+use crate::association::{ScanAssociationState, UnknownDecision};
 use crate::bearing_only::FeatureKind;
 use crate::config::{
     AssociationMode, FilterConfig, FilterMode, MeasurementKind, ObservationNoiseStd,
@@ -59,6 +59,14 @@ pub enum RejectReason {
     Ambiguous,
     /// The predicted landmark sits on the sensor; the observation is undefined.
     DegenerateGeometry,
+    /// The pairing failed the innovation gate `d² ≤ χ²₂(innovation_gate_probability)`.
+    InnovationGate,
+    /// No landmark within the association gate, but one within the new-landmark gate:
+    /// too ambiguous to create a landmark (Bailey's GATE_REJECT < d² < GATE_AUGMENT).
+    BetweenGates,
+    /// JCBB: individually compatible with some landmark, but not part of the largest
+    /// jointly compatible hypothesis.
+    NotJointlyCompatible,
 }
 
 impl RejectReason {
@@ -72,6 +80,9 @@ impl RejectReason {
             RejectReason::DuplicateId => "duplicate_id",
             RejectReason::Ambiguous => "ambiguous",
             RejectReason::DegenerateGeometry => "degenerate_geometry",
+            RejectReason::InnovationGate => "innovation_gate",
+            RejectReason::BetweenGates => "between_gates",
+            RejectReason::NotJointlyCompatible => "not_jointly_compatible",
         }
     }
 }
@@ -189,6 +200,10 @@ pub struct EkfSlam {
     pub(crate) slots: Vec<Slot>,
     pub(crate) by_id: HashMap<u32, usize>,
     next_id: u32,
+    /// Gates, spatial index and counters of data association.
+    pub(crate) association: ScanAssociationState,
+    /// Tentative landmarks.
+    pub(crate) map_manager: crate::map_management::MapManager,
 }
 
 /// Capacity reserved up front, in landmarks: avoids the first few reallocations.
@@ -222,6 +237,8 @@ impl EkfSlam {
             slots: Vec::new(),
             by_id: HashMap::new(),
             next_id: 0,
+            association: ScanAssociationState::new(config),
+            map_manager: crate::map_management::MapManager::new(config),
         })
     }
 
@@ -324,6 +341,8 @@ impl EkfSlam {
             return self.remove_pending(id);
         };
         self.remove_slot(k);
+        self.association.index.remove_id(id);
+        self.map_manager.forget(id);
         true
     }
 
@@ -446,11 +465,13 @@ impl EkfSlam {
                 outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: *id });
             }
         }
+        let outcomes: Vec<ObservationOutcome> = outcomes
+            .into_iter()
+            .map(|o| o.expect("every observation has an outcome"))
+            .collect();
+        self.manage_map(&outcomes);
         Ok(ScanReport {
-            outcomes: outcomes
-                .into_iter()
-                .map(|o| o.expect("every observation has an outcome"))
-                .collect(),
+            outcomes,
             nis,
             nis_dof,
         })
@@ -496,31 +517,25 @@ impl EkfSlam {
                         None => AssocResult::New(id),
                     });
                 }
+                self.gate_known(observations, outcomes, &mut result, sensor);
             }
-            AssociationMode::NearestNeighbour => {
-                let candidates = self.mahalanobis_candidates(observations, outcomes, sensor);
-                let decisions = association::nearest_neighbour(
-                    &candidates,
-                    observations.len(),
-                    self.config.mahalanobis_threshold,
-                );
+            // Spatial index, then nearest neighbour or JCBB, then the gates
+            // (crate::association::scan).
+            AssociationMode::NearestNeighbour | AssociationMode::Jcbb => {
+                let decisions = self.associate_unknown(observations, outcomes, sensor);
                 for (i, d) in decisions.into_iter().enumerate() {
-                    if outcomes[i].is_some() {
-                        continue;
+                    match d {
+                        Some(UnknownDecision::Existing(slot)) => {
+                            result[i] = Some(AssocResult::Existing(slot))
+                        }
+                        Some(UnknownDecision::New) => {
+                            result[i] = Some(AssocResult::New(self.fresh_id()))
+                        }
+                        Some(UnknownDecision::Rejected(reason)) => {
+                            outcomes[i] = Some(ObservationOutcome::Rejected { reason })
+                        }
+                        None => {}
                     }
-                    result[i] = Some(match d {
-                        Decision::Match(slot) => AssocResult::Existing(slot),
-                        Decision::New => {
-                            let id = self.fresh_id();
-                            AssocResult::New(id)
-                        }
-                        Decision::Ambiguous => {
-                            outcomes[i] = Some(ObservationOutcome::Rejected {
-                                reason: RejectReason::Ambiguous,
-                            });
-                            continue;
-                        }
-                    });
                 }
             }
         }
@@ -534,59 +549,6 @@ impl EkfSlam {
         let id = self.next_id;
         self.next_id += 1;
         id
-    }
-
-    /// Squared Mahalanobis distance of every valid observation to every landmark. The
-    /// prediction and `S⁻¹` depend only on the landmark, so they are computed once each.
-    fn mahalanobis_candidates(
-        &self,
-        observations: &[Observation],
-        outcomes: &[Option<ObservationOutcome>],
-        sensor: &SensorSetup,
-    ) -> Vec<Candidate> {
-        let pose = self.pose_vec();
-        let r = Matrix2::new(
-            sensor.noise.range_m.powi(2),
-            0.0,
-            0.0,
-            sensor.noise.bearing_rad.powi(2),
-        );
-        let mut out = Vec::new();
-        for (k, s) in self.slots.iter().enumerate() {
-            let o = s.offset;
-            let l = Vector2::new(self.mean[o], self.mean[o + 1]);
-            let Some(pred) = predict(&pose, &l, &sensor.mount) else {
-                continue;
-            };
-            let idx = [0, 1, 2, o, o + 1];
-            let p5 = self.cov.gather_block(&idx);
-            let mut h = DMatrix::zeros(2, 5);
-            h.view_mut((0, 0), (2, 3)).copy_from(&pred.h_robot);
-            h.view_mut((0, 3), (2, 2)).copy_from(&pred.h_landmark);
-            let s_mat = &h * p5 * h.transpose();
-            let s2 = Matrix2::new(s_mat[(0, 0)], s_mat[(0, 1)], s_mat[(1, 0)], s_mat[(1, 1)]) + r;
-            let Some(s_inv) = s2.try_inverse() else {
-                continue;
-            };
-            for (i, ob) in observations.iter().enumerate() {
-                if outcomes[i].is_some() {
-                    continue;
-                }
-                let nu = Vector2::new(
-                    ob.range_m - pred.range_m,
-                    wrap_angle(ob.bearing_rad - pred.bearing_rad),
-                );
-                let d2 = (nu.transpose() * s_inv * nu)[(0, 0)];
-                if d2.is_finite() {
-                    out.push(Candidate {
-                        obs: i,
-                        landmark: k,
-                        d2,
-                    });
-                }
-            }
-        }
-        out
     }
 
     /// Places a landmark from its first sighting:
@@ -711,12 +673,12 @@ impl EkfSlam {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum AssocResult {
+pub(crate) enum AssocResult {
     Existing(usize),
     New(u32),
 }
 
-fn validate_observation(o: &Observation) -> Option<RejectReason> {
+pub(crate) fn validate_observation(o: &Observation) -> Option<RejectReason> {
     if !(o.range_m.is_finite() && o.bearing_rad.is_finite()) {
         return Some(RejectReason::NonFinite);
     }

@@ -23,6 +23,11 @@ fn config(association: AssociationMode) -> FilterConfig {
         mode: FilterMode::Slam,
         measurement: crate::config::MeasurementKind::RangeBearing,
         bearing_only: crate::bearing_only::BearingOnlyConfig::default(),
+        new_landmark_threshold: None,
+        innovation_gate_probability: None,
+        jcbb_max_nodes: crate::association::default_jcbb_max_nodes(),
+        confirm_count: 1,
+        confirm_window_scans: None,
     }
 }
 

@@ -10,6 +10,7 @@ pub mod config;
 pub mod covariance;
 pub mod filter;
 pub mod initialization;
+pub mod map_management;
 pub mod motion_model;
 #[cfg(feature = "ros")]
 pub mod node;

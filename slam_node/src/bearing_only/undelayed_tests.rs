@@ -31,6 +31,11 @@ fn config(method: BearingOnlyMethod) -> FilterConfig {
             s_max_m: 10.0,
             ..BearingOnlyConfig::default()
         },
+        new_landmark_threshold: None,
+        innovation_gate_probability: None,
+        jcbb_max_nodes: crate::association::default_jcbb_max_nodes(),
+        confirm_count: 1,
+        confirm_window_scans: None,
     }
 }
 

@@ -1,7 +1,5 @@
-//! Data association: deciding which mapped landmark, if any, a detection comes from.
-//!
-//! The functions here work on precomputed squared Mahalanobis distances
-//! `d² = νᵀ S⁻¹ ν`, so they know nothing about the state layout.
+//! Global nearest neighbour on precomputed squared Mahalanobis distances
+//! `d² = νᵀ S⁻¹ ν`: it knows nothing about the state layout.
 
 /// A candidate pairing of detection `obs` with landmark `landmark` at distance `d2`.
 #[derive(Debug, Clone, Copy, PartialEq)]

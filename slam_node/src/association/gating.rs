@@ -1,0 +1,326 @@
+//! χ² gates and the per-landmark predicted measurement they are applied to.
+//!
+//! Every range/bearing pairing has two degrees of freedom and a joint hypothesis of `k`
+//! pairings has `2k`, so only χ² laws with an **even** number of degrees of freedom are
+//! needed. Those have a closed-form tail (the Poisson sum, Erlang law):
+//!
+//! ```text
+//! P(χ²_{2k} > x) = Q(k, x/2) = e^{−x/2} Σ_{j=0}^{k−1} (x/2)^j / j!
+//! ```
+//!
+//! which [`chi2_even_quantile`] inverts by safeguarded Newton iteration. (The general
+//! quantile lives in `sim_node::stats`; `slam_node` does not depend on `sim_node`, and
+//! the root crate's tests check that both agree.)
+//!
+//! The gates (Bailey's GATE_REJECT / GATE_AUGMENT, plus the innovation gate):
+//!
+//! | gate | on | meaning |
+//! |---|---|---|
+//! | association `γ_a = min(M_DIST_TH, χ²₂(p_g))` | `d²` of one pairing | only pairs with `d² < γ_a` can be associated |
+//! | new landmark `γ_n ≥ M_DIST_TH` | `min_j d²_ij` | a detection is a new landmark only if it is this far from every landmark |
+//! | innovation `χ²₂(p_g)` | `d²` of a fused pairing | with known IDs: a pairing above it is rejected, not fused |
+//! | joint (JCBB) `χ²_{2k}(α)`, `α = 1 − e^{−M_DIST_TH/2}` | `D²` of a hypothesis | joint compatibility at the confidence of M_DIST_TH |
+//!
+//! A detection whose nearest landmark lies between `γ_a` and `γ_n` creates nothing.
+
+use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, Vector2, Vector3};
+
+use crate::angle::wrap_angle;
+use crate::config::FilterConfig;
+use crate::covariance::JointCovariance;
+use crate::observation_model::{predict, SensorMount};
+
+/// Upper tail `P(χ²_{2k} > x)` for `k ≥ 1` (closed form, see the module docs).
+pub fn chi2_even_sf(k: usize, x: f64) -> f64 {
+    assert!(k >= 1, "χ²_2k needs k ≥ 1");
+    if x <= 0.0 {
+        return 1.0;
+    }
+    let y = 0.5 * x;
+    // Σ_{j<k} y^j / j!, terms built by recurrence t_j = t_{j−1}·y/j. The sum is formed in
+    // log space when it would overflow (only for x in the hundreds).
+    let mut term = 1.0_f64;
+    let mut sum = 1.0_f64;
+    for j in 1..k {
+        term *= y / j as f64;
+        sum += term;
+    }
+    if sum.is_finite() {
+        (-y).exp() * sum
+    } else {
+        // ln Σ ≈ ln of the largest term + ln of the sum of ratios; tiny tail anyway.
+        let mut acc = 0.0_f64;
+        let mut ln_t = 0.0_f64;
+        let mut ln_max = f64::NEG_INFINITY;
+        let mut lns = Vec::with_capacity(k);
+        for j in 0..k {
+            if j > 0 {
+                ln_t += y.ln() - (j as f64).ln();
+            }
+            lns.push(ln_t);
+            ln_max = ln_max.max(ln_t);
+        }
+        for l in lns {
+            acc += (l - ln_max).exp();
+        }
+        (ln_max + acc.ln() - y).exp()
+    }
+}
+
+/// CDF `P(χ²_{2k} ≤ x)`.
+pub fn chi2_even_cdf(k: usize, x: f64) -> f64 {
+    1.0 - chi2_even_sf(k, x)
+}
+
+/// Density of `χ²_{2k}` at `x`: `(x/2)^{k−1} e^{−x/2} / (2 (k−1)!)`.
+fn chi2_even_pdf(k: usize, x: f64) -> f64 {
+    if x <= 0.0 {
+        return if k == 1 { 0.5 } else { 0.0 };
+    }
+    let y = 0.5 * x;
+    let mut ln = -y - std::f64::consts::LN_2;
+    for j in 1..k {
+        ln += y.ln() - (j as f64).ln();
+    }
+    ln.exp()
+}
+
+/// Quantile of `χ²_{2k}`: the `x` with `P(χ²_{2k} ≤ x) = p`, for `p ∈ (0, 1)`.
+///
+/// `chi2_even_quantile(1, 0.95) = −2 ln 0.05 ≈ 5.991` (2 dof has the exact inverse
+/// `x = −2 ln(1 − p)`). Newton on the upper tail (so that `p` near 1 keeps full relative
+/// precision), kept inside a bisection bracket.
+///
+/// # Panics
+/// If `k == 0` or `p ∉ (0, 1)`.
+pub fn chi2_even_quantile(k: usize, p: f64) -> f64 {
+    assert!(k >= 1, "χ²_2k needs k ≥ 1");
+    assert!(p > 0.0 && p < 1.0, "probability must be in (0, 1), got {p}");
+    if k == 1 {
+        return -2.0 * (-p).ln_1p();
+    }
+    let q = 1.0 - p;
+    // g(x) = q − sf(x), increasing in x.
+    let g = |x: f64| q - chi2_even_sf(k, x);
+    let (mut lo, mut hi) = (0.0_f64, 2.0 * k as f64);
+    while g(hi) < 0.0 {
+        lo = hi;
+        hi *= 2.0;
+    }
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let gx = g(x);
+        if gx == 0.0 {
+            break;
+        }
+        if gx < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let step = gx / chi2_even_pdf(k, x);
+        let newton = x - step;
+        let next = if step.is_finite() && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        let done = (next - x).abs() <= 1e-14 * x.max(1e-300) || hi - lo <= 1e-14 * hi;
+        x = next;
+        if done {
+            break;
+        }
+    }
+    x
+}
+
+/// The gate thresholds in force, resolved from the configuration (see the module table).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gates {
+    /// `M_DIST_TH`: the configured individual association threshold on `d²`.
+    pub mahalanobis_threshold: f64,
+    /// `γ_a = min(M_DIST_TH, χ²₂(p_g))`: a pairing can be associated only if `d² < γ_a`.
+    pub associate: f64,
+    /// `γ_n`: a detection creates a landmark only if `min_j d² ≥ γ_n`.
+    pub new_landmark: f64,
+    /// `χ²₂(p_g)`, the innovation gate on every fused pairing; `None`: off.
+    pub innovation: Option<f64>,
+    /// Confidence `α = P(χ²₂ < M_DIST_TH) = 1 − e^{−M_DIST_TH/2}` of the joint test.
+    pub joint_probability: f64,
+    /// `χ²_{2k}(α)` for `k = 1, 2, …` (index `k − 1`), grown on demand.
+    joint: Vec<f64>,
+}
+
+impl Gates {
+    /// Gates of a validated configuration.
+    pub fn from_config(config: &FilterConfig) -> Self {
+        let m = config.mahalanobis_threshold;
+        let innovation = config
+            .innovation_gate_probability
+            .map(|p| chi2_even_quantile(1, p));
+        Self {
+            mahalanobis_threshold: m,
+            associate: innovation.map_or(m, |g| g.min(m)),
+            new_landmark: config.new_landmark_threshold.unwrap_or(m),
+            innovation,
+            // 1 − e^{−γ/2}, computed as −expm1(−γ/2) for precision near 1.
+            joint_probability: -(-0.5 * m).exp_m1(),
+            joint: Vec::new(),
+        }
+    }
+
+    /// Largest `d²` that can matter for a decision: beyond it a landmark is neither a
+    /// candidate nor close enough to veto a new landmark.
+    pub fn reach(&self) -> f64 {
+        self.associate
+            .max(self.new_landmark)
+            .max(self.mahalanobis_threshold)
+    }
+
+    /// `χ²_{2k}(α)`: the joint gate for a hypothesis of `k` pairings.
+    pub fn joint(&mut self, k: usize) -> f64 {
+        let a = self.joint_probability;
+        if !(a > 0.0 && a < 1.0) {
+            return f64::INFINITY;
+        }
+        while self.joint.len() < k {
+            let next = self.joint.len() + 1;
+            self.joint.push(chi2_even_quantile(next, a));
+        }
+        self.joint[k - 1]
+    }
+}
+
+/// The predicted measurement of one landmark and everything a gate or a joint test needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LandmarkPrediction {
+    /// Slot (state order) of the landmark.
+    pub slot: usize,
+    /// State offset of the landmark's `x`.
+    pub offset: usize,
+    /// `h(x̂)`: predicted range (m) and bearing (rad).
+    pub z: Vector2<f64>,
+    /// `∂h/∂x_r`.
+    pub h_robot: Matrix2x3<f64>,
+    /// `∂h/∂L`.
+    pub h_landmark: Matrix2<f64>,
+    /// `P_rL` (3 × 2).
+    pub p_rl: Matrix3x2<f64>,
+    /// `S = H_r P_rr H_rᵀ + H_r P_rL H_Lᵀ + H_L P_Lr H_rᵀ + H_L P_LL H_Lᵀ + R`.
+    pub s: Matrix2<f64>,
+    /// `S⁻¹`.
+    pub s_inv: Matrix2<f64>,
+}
+
+impl LandmarkPrediction {
+    /// Predicts landmark `slot` (state offset `offset`): O(1) reads of `P`.
+    /// `None` when the landmark sits on the sensor or `S` is singular.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        slot: usize,
+        offset: usize,
+        mean: &[f64],
+        cov: &JointCovariance,
+        pose: &Vector3<f64>,
+        p_rr: &Matrix3<f64>,
+        r: &Matrix2<f64>,
+        mount: &SensorMount,
+    ) -> Option<Self> {
+        let l = Vector2::new(mean[offset], mean[offset + 1]);
+        let pred = predict(pose, &l, mount)?;
+        let p_rl = Matrix3x2::from_fn(|i, j| cov.get(i, offset + j));
+        let p_ll = Matrix2::from_fn(|i, j| cov.get(offset + i, offset + j));
+        let (hr, hl) = (pred.h_robot, pred.h_landmark);
+        let cross = hr * p_rl * hl.transpose();
+        let s =
+            hr * p_rr * hr.transpose() + cross + cross.transpose() + hl * p_ll * hl.transpose() + r;
+        let s = 0.5 * (s + s.transpose());
+        let s_inv = s.try_inverse()?;
+        Some(Self {
+            slot,
+            offset,
+            z: Vector2::new(pred.range_m, pred.bearing_rad),
+            h_robot: hr,
+            h_landmark: hl,
+            p_rl,
+            s,
+            s_inv,
+        })
+    }
+
+    /// Innovation `ν = z − h(x̂)` with the bearing wrapped.
+    pub fn innovation(&self, range_m: f64, bearing_rad: f64) -> Vector2<f64> {
+        Vector2::new(range_m - self.z[0], wrap_angle(bearing_rad - self.z[1]))
+    }
+
+    /// Squared Mahalanobis distance `d² = νᵀ S⁻¹ ν`.
+    pub fn d2(&self, nu: &Vector2<f64>) -> f64 {
+        (nu.transpose() * self.s_inv * nu)[(0, 0)]
+    }
+}
+
+/// The measurement noise `R = diag(σ_r², σ_β²)`.
+pub fn measurement_noise(range_m: f64, bearing_rad: f64) -> Matrix2<f64> {
+    Matrix2::new(range_m.powi(2), 0.0, 0.0, bearing_rad.powi(2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_dof_quantile_is_exact() {
+        for p in [0.5, 0.9, 0.95, 0.99, 0.999_999] {
+            let x = chi2_even_quantile(1, p);
+            assert!((x + 2.0 * (1.0 - p).ln()).abs() < 1e-12 * x.max(1.0));
+            assert!((chi2_even_cdf(1, x) - p).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn quantiles_match_tables() {
+        // Standard tables (4, 6, 10, 20 dof).
+        let table = [
+            (2, 0.95, 9.487_729),
+            (3, 0.95, 12.591_587),
+            (5, 0.95, 18.307_038),
+            (10, 0.95, 31.410_433),
+            (2, 0.99, 13.276_704),
+            (5, 0.05, 3.940_299),
+        ];
+        for (k, p, want) in table {
+            let x = chi2_even_quantile(k, p);
+            assert!((x - want).abs() < 1e-5, "k={k} p={p}: {x} vs {want}");
+            assert!((chi2_even_cdf(k, x) - p).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn tail_is_monotone_and_stable_for_many_dof() {
+        let mut last = 0.0;
+        for k in 1..=60 {
+            let x = chi2_even_quantile(k, 0.989);
+            assert!(x > last);
+            last = x;
+        }
+        // Overflowing sums fall back to log space.
+        let v = chi2_even_sf(200, 1800.0);
+        assert!(v.is_finite() && (0.0..1e-100).contains(&v));
+    }
+
+    #[test]
+    fn gates_resolve_from_config() {
+        let mut c = crate::workload::bench_config(crate::config::AssociationMode::Jcbb);
+        c.mahalanobis_threshold = 9.0;
+        c.innovation_gate_probability = Some(0.95);
+        c.new_landmark_threshold = Some(20.0);
+        let mut g = Gates::from_config(&c);
+        assert!((g.associate - 5.991_464_547).abs() < 1e-8);
+        assert_eq!(g.new_landmark, 20.0);
+        assert_eq!(g.reach(), 20.0);
+        assert!((g.joint_probability - (1.0 - (-4.5f64).exp())).abs() < 1e-15);
+        // k = 1 gives back M_DIST_TH itself.
+        assert!((g.joint(1) - 9.0).abs() < 1e-9);
+        assert!(g.joint(3) > g.joint(2));
+    }
+}

@@ -1,0 +1,432 @@
+//! Tests of JCBB, the gates, the spatial index and map management, on constructed cases.
+
+use nalgebra::{DMatrix, Vector2};
+use rand::{rngs::StdRng, RngExt, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+use super::jcbb::{jcbb, DenseBlocks, JcbbOptions, Pairing};
+use super::*;
+use crate::config::{AssociationMode, FilterConfig, MotionModelKind};
+use crate::filter::{EkfSlam, Observation, ObservationOutcome, RejectReason};
+use crate::motion_model::MotionInput;
+
+fn config(mode: AssociationMode) -> FilterConfig {
+    let mut c = crate::workload::bench_config(mode);
+    c.motion_model = MotionModelKind::Odometry;
+    c.initial_pose_std = Default::default();
+    c
+}
+
+/// Exact range/bearing of `l` from `pose`.
+fn measure(pose: [f64; 3], l: [f64; 2], id: Option<u32>) -> Observation {
+    let (dx, dy) = (l[0] - pose[0], l[1] - pose[1]);
+    Observation {
+        range_m: dx.hypot(dy),
+        bearing_rad: crate::angle::wrap_angle(dy.atan2(dx) - pose[2]),
+        id,
+    }
+}
+
+fn fused_into(o: &ObservationOutcome) -> Option<u32> {
+    match *o {
+        ObservationOutcome::Updated { landmark_id } => Some(landmark_id),
+        _ => None,
+    }
+}
+
+/// Two landmarks 1.5 m apart, mapped from a known pose; the robot then moves 1 m more
+/// than its odometry says (σ_x = 1 m). Seen from the estimate, the detection of L1 lands
+/// nearest L0 and the detection of L0 still falls in L1's gate: greedy nearest
+/// neighbour swaps them, while only the straight pairing explains both detections with
+/// one common robot offset, so JCBB keeps it.
+fn ambiguous_case(mode: AssociationMode) -> (EkfSlam, Vec<ObservationOutcome>) {
+    let mut c = config(mode);
+    c.motion_noise_std.v_mps = 1.0; // σ(Δs) = 1 m over dt = 1 s
+    c.motion_noise_std.omega_radps = 1e-4;
+    c.observation_noise_std.range_m = 0.2;
+    c.observation_noise_std.bearing_rad = 0.005;
+    let l0 = [0.0, 5.0];
+    let l1 = [1.5, 5.0];
+    let mut f = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    let rep = f
+        .update(&[measure([0.0; 3], l0, None), measure([0.0; 3], l1, None)])
+        .unwrap();
+    assert!(rep
+        .outcomes
+        .iter()
+        .all(|o| matches!(o, ObservationOutcome::Initialized { .. })));
+    f.predict(&MotionInput::Odometry {
+        ds_m: 0.0,
+        dtheta_rad: 0.0,
+        dt_s: 1.0,
+    })
+    .unwrap();
+    let truth = [1.0, 0.0, 0.0];
+    let rep = f
+        .update(&[measure(truth, l0, None), measure(truth, l1, None)])
+        .unwrap();
+    (f, rep.outcomes)
+}
+
+#[test]
+fn jcbb_finds_the_jointly_compatible_pairing_that_nearest_neighbour_misses() {
+    // Map IDs: 0 = L0, 1 = L1 (numbered in detection order).
+    let (_, nn) = ambiguous_case(AssociationMode::NearestNeighbour);
+    // NN fuses L1's detection into L0 (the closest pair) and then finds L0's detection
+    // outside L1's gate with L0 taken: a wrong association and a lost one.
+    assert_eq!(
+        nn[1],
+        ObservationOutcome::Updated { landmark_id: 0 },
+        "{nn:?}"
+    );
+    assert_eq!(
+        nn[0],
+        ObservationOutcome::Rejected {
+            reason: RejectReason::Ambiguous
+        }
+    );
+    let (f, jc) = ambiguous_case(AssociationMode::Jcbb);
+    assert_eq!(
+        jc.iter().map(fused_into).collect::<Vec<_>>(),
+        vec![Some(0), Some(1)],
+        "JCBB pairs each detection with its own landmark: {jc:?}"
+    );
+    // The correction moved the robot most of the way to the truth.
+    assert!((f.pose()[0] - 1.0).abs() < 0.1, "{:?}", f.pose());
+    assert!(f.association_stats().jcbb_nodes > 0);
+}
+
+/// `k` detections, each individually compatible with its own landmark and with both
+/// neighbours; innovations consistent with one common offset.
+fn chain_problem(k: usize) -> (Vec<Pairing>, DenseBlocks) {
+    let mut pairs = Vec::new();
+    for i in 0..k {
+        for (j, off) in [(i, 0.0), ((i + 1) % k, 1.2), ((i + k - 1) % k, -1.1)] {
+            let nu = Vector2::new(0.3 + off, -0.2);
+            pairs.push(Pairing {
+                obs: i,
+                landmark: j,
+                nu,
+                d2: nu.norm_squared() / 2.0,
+            });
+        }
+    }
+    // Shared robot uncertainty (0.5 on every range row, correlated across pairings) plus
+    // independent noise 0.5·I: C = 0.5·I + 0.5·u uᵀ per component.
+    let n = 2 * pairs.len();
+    let mut c = DMatrix::from_diagonal_element(n, n, 2.0);
+    for p in 0..pairs.len() {
+        for q in 0..pairs.len() {
+            if p != q {
+                c[(2 * p, 2 * q)] = 1.0;
+                c[(2 * p + 1, 2 * q + 1)] = 0.5;
+            }
+        }
+    }
+    (pairs, DenseBlocks(c))
+}
+
+fn gate(k: usize) -> f64 {
+    gating::chi2_even_quantile(k, 0.99)
+}
+
+#[test]
+fn branch_and_bound_prunes_and_agrees_with_the_exhaustive_search() {
+    for k in [3, 5, 7] {
+        let (pairs, mut blocks) = chain_problem(k);
+        let bb = jcbb(k, &pairs, &mut blocks, gate, JcbbOptions::default());
+        let exhaustive = jcbb(
+            k,
+            &pairs,
+            &mut blocks,
+            gate,
+            JcbbOptions {
+                max_nodes: u64::MAX,
+                prune: false,
+            },
+        );
+        assert!(!bb.truncated && !exhaustive.truncated);
+        assert_eq!(bb.assignment, exhaustive.assignment, "k = {k}");
+        assert_eq!(bb.pairings, k);
+        assert!((bb.d2 - exhaustive.d2).abs() < 1e-12);
+        // Every detection with its own landmark (offset 0) is the best joint hypothesis.
+        for (i, a) in bb.assignment.iter().enumerate() {
+            assert_eq!(pairs[a.unwrap()].landmark, i);
+        }
+        assert!(
+            bb.nodes * 2 < exhaustive.nodes,
+            "k = {k}: {} nodes with the bound, {} exhaustive",
+            bb.nodes,
+            exhaustive.nodes
+        );
+    }
+}
+
+#[test]
+fn node_bound_stops_the_search_with_the_best_so_far() {
+    let (pairs, mut blocks) = chain_problem(7);
+    let r = jcbb(
+        7,
+        &pairs,
+        &mut blocks,
+        gate,
+        JcbbOptions {
+            max_nodes: 12,
+            prune: true,
+        },
+    );
+    assert!(r.truncated);
+    assert_eq!(r.nodes, 12);
+    // The first descent (nearest first) already reached a full, compatible leaf.
+    assert_eq!(r.pairings, 7);
+}
+
+#[test]
+fn joint_test_matches_a_dense_computation() {
+    let (pairs, blocks) = chain_problem(4);
+    let mut b = blocks.clone();
+    let r = jcbb(4, &pairs, &mut b, gate, JcbbOptions::default());
+    let chosen: Vec<usize> = r.assignment.iter().map(|a| a.unwrap()).collect();
+    let m = 2 * chosen.len();
+    let c = DMatrix::from_fn(m, m, |i, j| {
+        blocks.0[(2 * chosen[i / 2] + i % 2, 2 * chosen[j / 2] + j % 2)]
+    });
+    let nu = nalgebra::DVector::from_fn(m, |i, _| pairs[chosen[i / 2]].nu[i % 2]);
+    let d2 = (nu.transpose() * c.try_inverse().unwrap() * &nu)[(0, 0)];
+    assert!((r.d2 - d2).abs() < 1e-10 * d2, "{} vs {d2}", r.d2);
+}
+
+#[test]
+fn ties_in_pairings_go_to_the_lowest_joint_distance() {
+    // One detection, two landmarks, independent: the nearer one wins whatever the order.
+    let mk = |landmark: usize, x: f64| Pairing {
+        obs: 0,
+        landmark,
+        nu: Vector2::new(x, 0.0),
+        d2: x * x,
+    };
+    for pairs in [vec![mk(0, 2.0), mk(1, 1.0)], vec![mk(1, 1.0), mk(0, 2.0)]] {
+        let mut b = DenseBlocks(DMatrix::identity(4, 4));
+        let r = jcbb(1, &pairs, &mut b, gate, JcbbOptions::default());
+        assert_eq!(pairs[r.assignment[0].unwrap()].landmark, 1);
+        assert!((r.d2 - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn innovation_gate_rejects_an_injected_wrong_id() {
+    let mut c = config(AssociationMode::Known);
+    c.innovation_gate_probability = Some(0.99);
+    let mut f = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    let (a, b) = ([4.0, 1.0], [-2.0, 5.0]);
+    f.update(&[measure([0.0; 3], a, Some(1)), measure([0.0; 3], b, Some(2))])
+        .unwrap();
+    let before = f.mean().to_vec();
+    // Landmark b's detection carrying landmark a's ID, next to a correct detection of b.
+    let rep = f
+        .update(&[measure([0.0; 3], b, Some(1)), measure([0.0; 3], b, Some(2))])
+        .unwrap();
+    assert_eq!(
+        rep.outcomes[0],
+        ObservationOutcome::Rejected {
+            reason: RejectReason::InnovationGate
+        }
+    );
+    assert_eq!(
+        rep.outcomes[1],
+        ObservationOutcome::Updated { landmark_id: 2 }
+    );
+    assert_eq!(rep.nis_dof, 2, "only the correct detection is fused");
+    assert_eq!(f.association_stats().innovation_gate_rejections, 1);
+    // Landmark 1 moved only through its correlation with the fused one (not at all here:
+    // both were placed from an exactly known pose).
+    assert!((f.mean()[3] - before[3]).abs() < 1e-12);
+    // Without the gate the wrong ID is fused.
+    c.innovation_gate_probability = None;
+    let mut g = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    g.update(&[measure([0.0; 3], a, Some(1)), measure([0.0; 3], b, Some(2))])
+        .unwrap();
+    let rep = g.update(&[measure([0.0; 3], b, Some(1))]).unwrap();
+    assert_eq!(
+        rep.outcomes[0],
+        ObservationOutcome::Updated { landmark_id: 1 }
+    );
+}
+
+#[test]
+fn tentative_landmarks_are_confirmed_or_removed() {
+    let mut c = config(AssociationMode::NearestNeighbour);
+    c.confirm_count = 2;
+    c.confirm_window_scans = Some(3);
+    let mut f = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    let real = [3.0, 1.0];
+    let clutter = [-2.0, -4.0];
+    let rep = f
+        .update(&[
+            measure([0.0; 3], real, None),
+            measure([0.0; 3], clutter, None),
+        ])
+        .unwrap();
+    let ids: Vec<u32> = rep
+        .outcomes
+        .iter()
+        .filter_map(|o| o.landmark_id())
+        .collect();
+    assert_eq!(ids.len(), 2);
+    assert!(f.is_tentative(ids[0]) && f.is_tentative(ids[1]));
+    assert_eq!(f.map_events().tentative, ids);
+    assert_eq!(f.confirmed_count(), 0);
+    // Scan 2: the real landmark again → confirmed; the clutter spot is not re-detected.
+    f.update(&[measure([0.0; 3], real, None)]).unwrap();
+    assert_eq!(f.map_events().confirmed, vec![ids[0]]);
+    assert!(!f.is_tentative(ids[0]) && f.is_tentative(ids[1]));
+    assert_eq!(f.landmark_count(), 2);
+    // Scan 3 closes the clutter landmark's window: removed, P shrinks to 3 + 2.
+    f.update(&[]).unwrap();
+    assert_eq!(f.map_events().removed, vec![ids[1]]);
+    assert_eq!(f.landmark_count(), 1);
+    assert_eq!(f.covariance_storage().dim(), 5);
+    assert_eq!(f.landmark_ids().collect::<Vec<_>>(), vec![ids[0]]);
+    assert_eq!(f.map_manager().totals().removed, 1);
+    // A confirmed landmark is never removed.
+    for _ in 0..5 {
+        f.update(&[]).unwrap();
+    }
+    assert_eq!(f.landmark_count(), 1);
+    // The index follows removals: the removed spot creates a fresh landmark again.
+    let rep = f.update(&[measure([0.0; 3], clutter, None)]).unwrap();
+    assert!(matches!(
+        rep.outcomes[0],
+        ObservationOutcome::Initialized { .. }
+    ));
+}
+
+#[test]
+fn detections_between_the_gates_create_nothing() {
+    let mut c = config(AssociationMode::NearestNeighbour);
+    c.mahalanobis_threshold = 4.0;
+    c.new_landmark_threshold = Some(400.0);
+    let mut f = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    f.update(&[measure([0.0; 3], [5.0, 0.0], None)]).unwrap();
+    // 0.5 m off in range: σ_r = 0.1 and the landmark's own σ ≈ 0.1 → d² ≈ 12.5.
+    let rep = f.update(&[measure([0.0; 3], [5.5, 0.0], None)]).unwrap();
+    assert_eq!(
+        rep.outcomes[0],
+        ObservationOutcome::Rejected {
+            reason: RejectReason::BetweenGates
+        }
+    );
+    assert_eq!(f.landmark_count(), 1);
+    // Far outside both gates: a new landmark.
+    let rep = f.update(&[measure([0.0; 3], [-5.0, 3.0], None)]).unwrap();
+    assert!(matches!(
+        rep.outcomes[0],
+        ObservationOutcome::Initialized { .. }
+    ));
+    assert_eq!(f.association_stats().between_gates_rejections, 1);
+}
+
+/// A random walk through a random map with noisy detections, run twice: with the spatial
+/// index and with every landmark a candidate. The index is conservative, so both runs
+/// must agree bit for bit.
+#[test]
+fn spatial_index_changes_nothing_but_the_cost() {
+    for mode in [AssociationMode::NearestNeighbour, AssociationMode::Jcbb] {
+        let mut rng = StdRng::seed_from_u64(11);
+        let landmarks: Vec<[f64; 2]> = (0..150)
+            .map(|_| [rng.random_range(-40.0..40.0), rng.random_range(-40.0..40.0)])
+            .collect();
+        let mut c = config(mode);
+        c.motion_noise_std.v_mps = 0.3;
+        c.motion_noise_std.omega_radps = 0.05;
+        c.confirm_count = 2;
+        c.confirm_window_scans = Some(4);
+        let mut with = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+        let mut without = with.clone();
+        without.set_spatial_index(false);
+        let noise_r = Normal::new(0.0, 0.1).unwrap();
+        let noise_b = Normal::new(0.0, 0.02).unwrap();
+        let mut truth: [f64; 3] = [0.0, 0.0, 0.0];
+        for step in 0..120 {
+            let (ds, dth): (f64, f64) = (1.0, if (step / 20) % 2 == 0 { 0.08 } else { -0.06 });
+            truth[0] += ds * (truth[2] + 0.5 * dth).cos();
+            truth[1] += ds * (truth[2] + 0.5 * dth).sin();
+            truth[2] = crate::angle::wrap_angle(truth[2] + dth);
+            let u = MotionInput::Odometry {
+                ds_m: ds + rng.random_range(-0.1..0.1),
+                dtheta_rad: dth + rng.random_range(-0.02..0.02),
+                dt_s: 1.0,
+            };
+            with.predict(&u).unwrap();
+            without.predict(&u).unwrap();
+            let mut scan: Vec<Observation> = landmarks
+                .iter()
+                .map(|l| measure(truth, *l, None))
+                .filter(|o| o.range_m < 12.0)
+                .map(|mut o| {
+                    o.range_m += noise_r.sample(&mut rng);
+                    o.bearing_rad =
+                        crate::angle::wrap_angle(o.bearing_rad + noise_b.sample(&mut rng));
+                    o
+                })
+                .collect();
+            // One clutter point per scan.
+            scan.push(Observation {
+                range_m: rng.random_range(0.5..12.0),
+                bearing_rad: rng.random_range(-3.1..3.1),
+                id: None,
+            });
+            let a = with.update(&scan).unwrap();
+            let b = without.update(&scan).unwrap();
+            assert_eq!(a, b, "{mode:?}: step {step}");
+            assert_eq!(with.mean(), without.mean(), "{mode:?}: step {step}");
+        }
+        let (sa, sb) = (with.association_stats(), without.association_stats());
+        eprintln!(
+            "{mode:?}: d² tests {} with the index, {} without",
+            sa.mahalanobis_tests, sb.mahalanobis_tests
+        );
+        // The radius is conservative (absolute σ of robot and landmark, no correlation),
+        // so after 120 m of exploration the index still keeps a fair part of the map.
+        assert!(
+            sa.mahalanobis_tests * 2 < sb.mahalanobis_tests,
+            "{mode:?}: the index should prune most tests: {} vs {}",
+            sa.mahalanobis_tests,
+            sb.mahalanobis_tests
+        );
+        // The index files new landmarks at the start of the next scan.
+        assert!(with.spatial_index().len() <= with.landmark_count());
+        assert!(with.landmark_count() > 20, "{}", with.landmark_count());
+    }
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let base = config(AssociationMode::Jcbb);
+    let err = |f: &dyn Fn(&mut FilterConfig)| {
+        let mut c = base.clone();
+        f(&mut c);
+        EkfSlam::new(&c, [0.0; 3]).unwrap_err().to_string()
+    };
+    for p in [0.0, 1.0, 1.5, -0.1, f64::NAN] {
+        let e = err(&|c| c.innovation_gate_probability = Some(p));
+        assert!(
+            e.contains("innovation_gate_probability") && e.contains("(0, 1)"),
+            "{e}"
+        );
+    }
+    let e = err(&|c| c.confirm_count = 0);
+    assert!(
+        e.contains("filter.confirm_count") && e.contains("≥ 1"),
+        "{e}"
+    );
+    let e = err(&|c| {
+        c.confirm_count = 3;
+        c.confirm_window_scans = Some(2)
+    });
+    assert!(e.contains("confirm_window_scans"), "{e}");
+    let e = err(&|c| c.new_landmark_threshold = Some(4.0));
+    assert!(e.contains("new_landmark_threshold"), "{e}");
+    let e = err(&|c| c.jcbb_max_nodes = 0);
+    assert!(e.contains("jcbb_max_nodes"), "{e}");
+}
