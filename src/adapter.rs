@@ -138,7 +138,9 @@ pub fn landmark_estimates(filter: &EkfSlam) -> Vec<LandmarkEstimate> {
 pub fn landmark_matching(config: &FilterConfig) -> LandmarkMatching {
     match config.association {
         AssociationMode::Known => LandmarkMatching::KnownIds,
-        AssociationMode::NearestNeighbour => LandmarkMatching::ByInitialization,
+        AssociationMode::NearestNeighbour | AssociationMode::Jcbb => {
+            LandmarkMatching::ByInitialization
+        }
     }
 }
 
