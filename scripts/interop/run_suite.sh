@@ -7,10 +7,11 @@
 # Steps (works from a fresh clone, from any directory):
 #   1. scripts/interop/setup.sh         venv + wheels + interface packages (idempotent; the
 #                                       first run needs PyPI, about a minute)
-#   2. cargo build --release --bins     outside the network namespace (needs the registry
-#                                       cache); skipped with INTEROP_SKIP_BUILD=1, in which case
-#                                       the binaries must already be in $INTEROP_BIN_DIR
-#                                       (default <repo>/target/release)
+#   2. cargo build --release -p slam_node -p sim_node --bins
+#                                       outside the network namespace (needs the registry
+#                                       cache; ~6 min cold on 2 cores); skipped with
+#                                       INTEROP_SKIP_BUILD=1, in which case the binaries must
+#                                       already be in $INTEROP_BIN_DIR (<repo>/target/release)
 #   3. pytest tests/interop             inside `unshare -n` (private network namespace, only
 #                                       `lo`), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and the
 #                                       suite's own ROS_DOMAIN_IDs (INTEROP_DOMAIN_BASE, 120 and
@@ -35,8 +36,9 @@ bash "$HERE/setup.sh"
 
 # 2. Our binaries, built outside the namespace (cargo may need the registry).
 if [ "${INTEROP_SKIP_BUILD:-0}" != 1 ]; then
-  echo "run_suite.sh: cargo build --release --bins"
-  cargo build --release --bins --quiet
+  # Only the two node binaries: `--bins` alone would build just the root package's.
+  echo "run_suite.sh: cargo build --release -p slam_node -p sim_node --bins"
+  cargo build --release -p slam_node -p sim_node --bins --quiet
 fi
 export INTEROP_BIN_DIR=${INTEROP_BIN_DIR:-$REPO/target/release}
 for b in slam_node sim_node; do
