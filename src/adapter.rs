@@ -117,10 +117,12 @@ pub fn pose_estimate(filter: &EkfSlam) -> PoseEstimate {
     }
 }
 
-/// The filter's map for the evaluator, in state order.
+/// The filter's map for the evaluator, in state order: the confirmed landmarks (with
+/// `confirm_count > 1`, tentative ones are provisional and not part of the map; see
+/// `slam_node::map_management`).
 pub fn landmark_estimates(filter: &EkfSlam) -> Vec<LandmarkEstimate> {
     filter
-        .landmarks()
+        .confirmed_landmarks()
         .map(|l| LandmarkEstimate {
             map_id: l.id,
             x_m: l.x_m,

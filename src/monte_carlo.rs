@@ -62,6 +62,12 @@ pub struct FinalMetrics {
     pub spurious_landmarks: usize,
     /// Wrong associations over the run.
     pub wrong_associations: usize,
+    /// Detections of mapped landmarks not fused into their landmark, over the run.
+    pub missed_associations: usize,
+    /// Correct fused / fused associations over the run (`None`: nothing fused).
+    pub association_precision: Option<f64>,
+    /// Correct fused associations / detections of mapped landmarks (`None`: none).
+    pub association_recall: Option<f64>,
     /// Largest position error over the run, m.
     pub max_position_error_m: f64,
 }
@@ -147,10 +153,30 @@ struct Digest {
     revisit: Option<Revisit>,
 }
 
+impl FinalMetrics {
+    /// The final values of one method's run.
+    pub fn of(run: &MethodRun, seed: u64) -> FinalMetrics {
+        let last = run.steps.last().map(|s| s.metrics);
+        FinalMetrics {
+            seed,
+            position_error_m: last.map_or(0.0, |r| r.position_error_m),
+            heading_error_abs_deg: last.map_or(0.0, |r| r.heading_error_deg.abs()),
+            map_rms_m: last.and_then(|r| r.map_rms_m),
+            map_size: last.map_or(0, |r| r.map_size),
+            landmarks_initialized: last.map_or(0, |r| r.landmarks_initialized),
+            spurious_landmarks: last.map_or(0, |r| r.spurious_landmarks),
+            wrong_associations: run.summary.wrong_associations,
+            missed_associations: run.summary.missed_associations,
+            association_precision: run.summary.association_precision,
+            association_recall: run.summary.association_recall,
+            max_position_error_m: run.summary.max_position_error_m,
+        }
+    }
+}
+
 impl Digest {
     fn of(run: &MethodRun, seed: u64) -> Digest {
         let m = run.steps.iter().map(|s| &s.metrics);
-        let last = run.steps.last().map(|s| s.metrics);
         Digest {
             nees: m.clone().map(|r| r.pose_nees).collect(),
             position_error: m.clone().map(|r| r.position_error_m).collect(),
@@ -164,17 +190,7 @@ impl Digest {
                 .map(|r| (r.sigma3_theta_rad / 3.0).to_degrees())
                 .collect(),
             map_rms: m.clone().map(|r| r.map_rms_m).collect(),
-            finals: FinalMetrics {
-                seed,
-                position_error_m: last.map_or(0.0, |r| r.position_error_m),
-                heading_error_abs_deg: last.map_or(0.0, |r| r.heading_error_deg.abs()),
-                map_rms_m: last.and_then(|r| r.map_rms_m),
-                map_size: last.map_or(0, |r| r.map_size),
-                landmarks_initialized: last.map_or(0, |r| r.landmarks_initialized),
-                spurious_landmarks: last.map_or(0, |r| r.spurious_landmarks),
-                wrong_associations: run.summary.wrong_associations,
-                max_position_error_m: run.summary.max_position_error_m,
-            },
+            finals: FinalMetrics::of(run, seed),
             revisit: run.longest_revisit,
         }
     }

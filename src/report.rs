@@ -9,9 +9,20 @@
 //! {"scenario": "lab_yard", "runs": 1, "methods": [
 //!   {"method": "ekf_slam", "position_error_m": 0.05, "heading_error_deg": 0.4,
 //!    "map_rms_m": 0.07, "map_size": 4.0, "landmarks_total": 4, "nees_mean": 2.9,
-//!    "nees_in_band_fraction": 0.97, "wrong_associations": 0.0},
+//!    "nees_in_band_fraction": 0.97, "wrong_associations": 0.0,
+//!    "missed_associations": 0.0, "association_precision": 1.0,
+//!    "association_recall": 1.0, "spurious_landmarks": 0.0, "landmarks_missed": 0.0},
 //!   {"method": "odometry_only", …}]}
 //! ```
+//!
+//! Association keys (scored by `sim_node::evaluator` against each detection's truth):
+//! `wrong_associations` (detections fused into a landmark of another truth, clutter
+//! fused, wrong-ID initializations), `missed_associations` (detections of a mapped
+//! landmark not fused into it), `association_precision` = correct / fused and
+//! `association_recall` = correct / detections of mapped landmarks (`null` when
+//! undefined in every run), `spurious_landmarks` (final map landmarks matched to no truth:
+//! clutter, duplicates, unknown IDs) and `landmarks_missed` (truth landmarks with no
+//! matched map landmark at the end, `landmarks_total − n`).
 //!
 //! Values are those of the final step, averaged over the runs when `runs > 1` (hence
 //! `map_size` and `wrong_associations` are numbers, not integers). `heading_error_deg`
@@ -60,6 +71,16 @@ pub struct MethodReport {
     pub nees_in_band_fraction: Option<f64>,
     /// Wrong associations over the run (mean over runs).
     pub wrong_associations: f64,
+    /// Missed associations over the run (mean over runs).
+    pub missed_associations: f64,
+    /// Association precision (mean over the runs where defined).
+    pub association_precision: Option<f64>,
+    /// Association recall (mean over the runs where defined).
+    pub association_recall: Option<f64>,
+    /// Final spurious map landmarks (mean over runs).
+    pub spurious_landmarks: f64,
+    /// Final truth landmarks without a matched map landmark (mean over runs).
+    pub landmarks_missed: f64,
 }
 
 impl MethodReport {
@@ -75,6 +96,11 @@ impl MethodReport {
             nees_mean: s.nees_mean,
             nees_in_band_fraction: s.nees_in_band_fraction,
             wrong_associations: s.mean(|f| f.wrong_associations as f64),
+            missed_associations: s.mean(|f| f.missed_associations as f64),
+            association_precision: s.mean_defined(|f| f.association_precision),
+            association_recall: s.mean_defined(|f| f.association_recall),
+            spurious_landmarks: s.mean(|f| f.spurious_landmarks as f64),
+            landmarks_missed: s.mean(|f| (s.landmarks_total - f.landmarks_initialized) as f64),
         }
     }
 }
@@ -109,8 +135,17 @@ pub fn fmt_map_size(n: f64, total: usize) -> String {
     }
 }
 
+/// A count averaged over runs: an integer when it is one.
+fn fmt_count(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round() as i64)
+    } else {
+        format!("{v:.1}")
+    }
+}
+
 /// The cells of one comparison-table row.
-fn row_cells(scenario: &str, m: &MethodReport) -> [String; 6] {
+fn row_cells(scenario: &str, m: &MethodReport) -> [String; 9] {
     [
         scenario.to_string(),
         m.method.label().to_string(),
@@ -118,22 +153,32 @@ fn row_cells(scenario: &str, m: &MethodReport) -> [String; 6] {
         format!("{:.2}", m.heading_error_deg),
         fmt_opt(m.map_rms_m, 3),
         fmt_map_size(m.map_size, m.landmarks_total),
+        fmt_count(m.wrong_associations),
+        format!(
+            "{}/{}",
+            fmt_opt(m.association_precision, 3),
+            fmt_opt(m.association_recall, 3)
+        ),
+        fmt_count(m.spurious_landmarks),
     ]
 }
 
 /// Column titles of the comparison table.
-pub const TABLE_HEADER: [&str; 6] = [
+pub const TABLE_HEADER: [&str; 9] = [
     "Scenario",
     "Method",
     "Position m",
     "Heading °",
     "Map RMS m",
     "Map size n/N",
+    "Wrong assoc.",
+    "Precision/recall",
+    "Spurious",
 ];
 
 /// The comparison table as aligned plain text.
 pub fn text_table(reports: &[RunReport]) -> String {
-    let rows: Vec<[String; 6]> = reports
+    let rows: Vec<[String; 9]> = reports
         .iter()
         .flat_map(|r| r.methods.iter().map(|m| row_cells(&r.scenario, m)))
         .collect();
@@ -168,7 +213,7 @@ pub fn text_table(reports: &[RunReport]) -> String {
 /// The comparison table as a markdown table.
 pub fn markdown_table(reports: &[RunReport]) -> String {
     let mut out = format!(
-        "| {} |\n|---|---|---:|---:|---:|---:|\n",
+        "| {} |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
         TABLE_HEADER.join(" | ")
     );
     for r in reports {
@@ -267,6 +312,11 @@ mod tests {
                 nees_mean: Some(3.0),
                 nees_in_band_fraction: Some(0.9),
                 wrong_associations: 0.0,
+                missed_associations: 1.0,
+                association_precision: Some(1.0),
+                association_recall: None,
+                spurious_landmarks: 0.5,
+                landmarks_missed: 1.0,
             }],
         }
     }
@@ -277,6 +327,16 @@ mod tests {
         let text = r.to_json();
         assert!(text.contains("\"method\":\"ekf_slam\""), "{text}");
         assert!(text.contains("\"map_rms_m\":null"), "{text}");
+        for k in [
+            "wrong_associations",
+            "missed_associations",
+            "association_precision",
+            "association_recall",
+            "spurious_landmarks",
+            "landmarks_missed",
+        ] {
+            assert!(text.contains(&format!("\"{k}\":")), "{k}: {text}");
+        }
         let back: RunReport = serde_json::from_str(&text).unwrap();
         assert_eq!(back, r);
     }
@@ -287,7 +347,8 @@ mod tests {
         assert!(t.starts_with("Scenario"), "{t}");
         assert!(t.contains("EKF-SLAM"), "{t}");
         assert!(t.contains("3/4"), "{t}");
-        assert!(markdown_table(&[report()]).contains("| s | EKF-SLAM | 0.100 | 1.00 | – | 3/4 |"));
+        assert!(markdown_table(&[report()])
+            .contains("| s | EKF-SLAM | 0.100 | 1.00 | – | 3/4 | 0 | 1.000/– | 0.5 |"));
         assert_eq!(fmt_map_size(3.5, 4), "3.5/4");
     }
 }

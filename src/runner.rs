@@ -236,6 +236,13 @@ impl Track {
             nis,
         };
         let metrics = self.evaluator.evaluate(&step.truth, &snapshot)?;
+        if step.scan.is_some() {
+            // Tentative landmarks removed by map management leave the evaluator's
+            // matching once their last scan has been scored.
+            for &id in &self.filter.map_events().removed {
+                self.evaluator.forget_landmark(id);
+            }
+        }
         self.steps.push(StepRecord {
             true_pose: step.truth.pose,
             estimated_pose: pose.pose,

@@ -347,6 +347,41 @@ impl Evaluator {
         }
     }
 
+    /// The filter removed map landmark `map_id` (e.g. a tentative landmark that was never
+    /// confirmed). Call it **after** evaluating the step whose scan removed it, so that
+    /// the scan's own records are still scored against it.
+    ///
+    /// Its truth match is dropped; if it was the matched (primary) landmark of truth
+    /// landmark `a`, the oldest remaining map landmark initialized from `a` takes its
+    /// place, so a landmark re-created after a removal is not a duplicate. Cumulative
+    /// counters (wrong associations, spurious initializations) are kept.
+    pub fn forget_landmark(&mut self, map_id: u32) {
+        match self.matching {
+            LandmarkMatching::KnownIds => {
+                if self.primary.get(&map_id) == Some(&map_id) {
+                    self.primary.remove(&map_id);
+                }
+            }
+            LandmarkMatching::ByInitialization => {
+                let Some(Some(a)) = self.mapping.remove(&map_id) else {
+                    return;
+                };
+                if self.primary.get(&a) == Some(&map_id) {
+                    self.primary.remove(&a);
+                    let heir = self
+                        .mapping
+                        .iter()
+                        .filter(|(_, t)| **t == Some(a))
+                        .map(|(m, _)| *m)
+                        .min();
+                    if let Some(m) = heir {
+                        self.primary.insert(a, m);
+                    }
+                }
+            }
+        }
+    }
+
     /// The matching rule in use.
     pub fn matching(&self) -> LandmarkMatching {
         self.matching
@@ -921,6 +956,79 @@ mod tests {
         assert!((s.association_recall.unwrap() - 1.0 / 3.0).abs() < 1e-12);
         assert_eq!(ev.truth_of(3), Some(0));
         assert_eq!(ev.truth_of(2), None);
+    }
+
+    #[test]
+    fn forgotten_landmarks_hand_their_truth_on() {
+        let mut ev = Evaluator::new(&lms(), LandmarkMatching::ByInitialization);
+        let p = PoseEstimate {
+            pose: [0.0; 3],
+            covariance: [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]],
+        };
+        let step = |ev: &mut Evaluator,
+                    st: Vec<Option<u32>>,
+                    recs: &[AssociationRecord],
+                    map: &[LandmarkEstimate]| {
+            let st = ScanTruth { landmark: st };
+            ev.evaluate(
+                &truth(1.0, [0.0; 3]),
+                &EstimateSnapshot {
+                    pose: &p,
+                    landmarks: map,
+                    scan: Some(ScanAssociations {
+                        records: recs,
+                        truth: &st,
+                    }),
+                    nis: None,
+                },
+            )
+            .unwrap()
+        };
+        // Truth 0 initializes map 0, then (a duplicate) map 1; map 0 is removed.
+        step(
+            &mut ev,
+            vec![Some(0)],
+            &[rec(0, Some(0), true)],
+            &[est(0, 0.0, 5.0)],
+        );
+        let r = step(
+            &mut ev,
+            vec![Some(0)],
+            &[rec(0, Some(1), true)],
+            &[est(0, 0.0, 5.0), est(1, 0.0, 5.1)],
+        );
+        assert_eq!(r.spurious_landmarks, 1);
+        ev.forget_landmark(0);
+        assert_eq!(ev.truth_of(0), None);
+        let r = step(
+            &mut ev,
+            vec![Some(0)],
+            &[rec(0, Some(1), false)],
+            &[est(1, 0.0, 5.1)],
+        );
+        assert_eq!((r.landmarks_initialized, r.spurious_landmarks), (1, 0));
+        assert_eq!(r.scan_wrong_associations, 0);
+        assert_eq!(ev.truth_of(1), Some(0));
+        // Clutter landmarks just disappear; forgetting twice is harmless.
+        ev.forget_landmark(0);
+        ev.forget_landmark(9);
+        // Known IDs: a removed and re-created ID is not a missed association.
+        let mut ev = Evaluator::new(&lms(), LandmarkMatching::KnownIds);
+        step(
+            &mut ev,
+            vec![Some(2)],
+            &[rec(0, Some(2), true)],
+            &[est(2, -3.0, -4.0)],
+        );
+        ev.forget_landmark(2);
+        step(
+            &mut ev,
+            vec![Some(2)],
+            &[rec(0, Some(2), true)],
+            &[est(2, -3.0, -4.0)],
+        );
+        let s = ev.summary();
+        assert_eq!((s.missed_associations, s.wrong_associations), (0, 0));
     }
 
     #[test]
