@@ -20,8 +20,9 @@ sim_node:
     min_subscribers: 1       # wait for this many subscribers on odom AND landmark_detections
     match_timeout_s: 60.0    # ... for at most this long (0 = forever)
     flow_control:
-      topics: [slam/pose]    # estimator pose topics to pace on (empty = no flow control)
-      window_steps: 20       # never run more than this many steps ahead of them
+      pose_topics: [slam/pose]    # never run more than window_steps ahead of these
+      state_topics: [slam/state]  # after a scan, wait until these report it (slam_node: map_publish_rate_hz 0 makes this fast)
+      window_steps: 20
       timeout_s: 10.0        # warn and go on after waiting this long for a lagging estimator
     linger_s: 1.0            # after the last step, with exit_when_done
     exit_when_done: false    # false: keep the latched ground truth up until Ctrl-C

@@ -33,7 +33,8 @@ Parameters (ROS 2 YAML `sim_node: ros__parameters:`, e.g. config/sim_node.yaml, 
   qos_depth           history of the reliable sensor topics                  [1000]
   min_subscribers     wait for this many on odom and landmark_detections     [1]
   match_timeout_s     ... at most this long (0 = forever)                    [60.0]
-  flow_control.topics / .window_steps / .timeout_s                           [[slam/pose] / 20 / 10.0]
+  flow_control.pose_topics / .state_topics    estimator outputs to pace on   [[slam/pose] / [slam/state]]
+  flow_control.window_steps / .timeout_s                                     [20 / 10.0]
   linger_s, exit_when_done                                                   [1.0, false]
   evaluate, evaluator.namespaces                                             [true, [\"\"]]
 The options below override the parameters of the same name.

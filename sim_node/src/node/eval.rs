@@ -1,28 +1,37 @@
-//! The evaluator node: scores an estimator's `slam/state` against the truth, step by step.
+//! The evaluator node: scores an estimator's `slam/state` and `slam/pose` against the
+//! truth, step by step.
 //!
 //! The truth never travels over DDS: the node regenerates the run from the scenario and the
 //! seed (the simulator is bit-for-bit reproducible), and maps every estimate to its step by
 //! its stamp (`t_k = k·dt_ns`, [`StepClock::step_of`]).
 //!
-//! # When is a step's estimate final?
+//! # Which message is a step's estimate?
 //!
-//! The slam node publishes a state after each input it applies, all stamped with the input's
-//! stamp: on a step with a scan, first the predicted state (after `odom`) and then the
-//! corrected one (after `landmark_detections`), both at `t_k`. [`StepAssembler`] keeps the
-//! latest state of each stamp and finalizes step `k` when either
+//! The slam node stamps every output with the stamp of the last odometry it applied, and
+//! publishes `slam/pose` after every input (the prediction of step `k`, and the correction by
+//! the scan of step `k`, both at `t_k`) and `slam/state` after every applied scan
+//! (`map_publish_rate_hz: 0`; a throttled state only after some). [`StepAssembler`]
+//! finalizes the steps in order:
 //!
-//! * it has received as many states at `t_k` as the step has inputs (`states_per_odometry`
-//!   + `states_per_scan` if the sensor fired; see [`Expectation`]), or
-//! * a state with a later stamp arrived (the estimator applies its inputs in stamp order),
-//!   or the run ended ([`StepAssembler::finish`]).
+//! * a step with a scan when a `slam/state` stamped `t_k` arrives: pose, 3×3 covariance and
+//!   map with 2×2 marginals are the filter's own `f64`s, in state order;
+//! * a step without a scan when a `slam/pose` stamped `t_k` arrives: position and the 3×3
+//!   covariance are exact copies (rows/columns x, y, yaw of the 6×6); the map is the last
+//!   state's (a prediction moves neither the landmarks nor their marginals). The heading is
+//!   *not* exact in a quaternion: `θ → (sin θ/2, cos θ/2) → atan2` is off by one ulp for about
+//!   one angle in five. So the heading is recovered as the previous step's (exact) heading
+//!   plus the step's measured turn `ω·dt` (what every motion model of the filter adds,
+//!   wrapped to (−π, π]), and accepted only if it reproduces the received quaternion bit for
+//!   bit; otherwise the quaternion's yaw is used and the step counts as an inexact heading.
+//!   With [`StateCadence::EveryInput`] these steps wait for a state too;
+//! * a step whose message never comes (a throttled state, a lost sample) once both topics
+//!   have moved past it, or at the end of the run, with the latest estimate held.
 //!
 //! # What is scored
 //!
-//! Exactly what the offline runner scores ([`crate::evaluator::Evaluator`]): the pose and its
-//! 3×3 covariance and the map with its 2×2 marginals, all read from the `SlamState` (the same
-//! `f64`s the filter holds), in state order. The association records the evaluator needs are
-//! inferred from the detections (the node has them: it regenerated the scans) and from the
-//! map before and after the scan:
+//! Exactly what the offline runner scores ([`crate::evaluator::Evaluator`]). The association
+//! records the evaluator needs are inferred from the detections (the node has them: it
+//! regenerated the scans) and from the map before and after the scan:
 //!
 //! * known IDs: a detection whose ID is already mapped was fused into it (or, for the
 //!   odometry-only baseline, ignored), a detection whose ID appears in the map with this scan
@@ -37,12 +46,13 @@
 //! The filter's NIS is not in `SlamState` either, so the rows have `nis: None`.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
+use std::f64::consts::{PI, TAU};
 use std::future::Future;
 use std::time::Duration;
 
 use futures::StreamExt;
 use msgs::ekf_slam_msgs::{EvaluationState, SlamState};
-use msgs::geometry_msgs::PoseWithCovarianceStamped;
+use msgs::geometry_msgs::{PoseWithCovarianceStamped, Quaternion};
 use msgs::runtime::logging::{RateLimitedLog, Rosout};
 use msgs::runtime::{pubsub, qos, shutdown, LogLevel, NodeIdentity, RosArgs, RuntimeError};
 use msgs::std_msgs::Header;
@@ -51,6 +61,7 @@ use tokio::sync::watch;
 
 use super::convert::StepClock;
 use super::scenario::NodeScenario;
+use crate::angle::wrap_angle;
 use crate::evaluator::{
     AssociationRecord, EstimateSnapshot, Evaluator, LandmarkEstimate, LandmarkMatching,
     PoseEstimate, ScanAssociations, StepRow, Summary,
@@ -58,34 +69,18 @@ use crate::evaluator::{
 use crate::simulator::{SimStep, Simulator};
 use crate::world::TrueLandmark;
 
-/// How many states the estimator publishes per input (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Expectation {
-    /// States published after an odometry message (0 = unknown: rely on later stamps).
-    pub states_per_odometry: u32,
-    /// States published after a detections message (0 = unknown).
-    pub states_per_scan: u32,
+/// When the estimator publishes `slam/state`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StateCadence {
+    /// After every applied scan (slam_node with `map_publish_rate_hz: 0`); steps without a
+    /// scan are taken from `slam/pose`.
+    #[default]
+    PerScan,
+    /// After every input: every step waits for its state.
+    EveryInput,
 }
 
-impl Default for Expectation {
-    fn default() -> Self {
-        Expectation {
-            states_per_odometry: 1,
-            states_per_scan: 1,
-        }
-    }
-}
-
-impl Expectation {
-    fn expected(&self, has_scan: bool) -> Option<u32> {
-        if self.states_per_odometry == 0 || (has_scan && self.states_per_scan == 0) {
-            return None;
-        }
-        Some(self.states_per_odometry + if has_scan { self.states_per_scan } else { 0 })
-    }
-}
-
-/// The estimate of one step, read from a `SlamState`.
+/// The estimate of one step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateEstimate {
     /// Pose and covariance.
@@ -116,6 +111,19 @@ pub fn estimate_from_state(s: &SlamState) -> Option<StateEstimate> {
     })
 }
 
+/// Where a step's estimate came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EstimateSource {
+    /// A `slam/state` with the step's stamp.
+    State,
+    /// A `slam/pose` with the step's stamp, heading verified against its quaternion.
+    Pose,
+    /// A `slam/pose` whose heading could only be taken from the quaternion (not exact).
+    PoseInexactHeading,
+    /// Nothing arrived for this step: the previous estimate was held.
+    Held,
+}
+
 /// One finalized step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvaluatedStep {
@@ -127,11 +135,38 @@ pub struct EvaluatedStep {
     pub estimated_pose: [f64; 3],
     /// The evaluator's row.
     pub row: StepRow,
-    /// `false` if no state with this step's stamp arrived and the previous estimate was held.
-    pub received: bool,
+    /// Where the estimate came from.
+    pub source: EstimateSource,
 }
 
-/// The pure evaluation pipeline: states in, rows out (no DDS; see the module docs).
+/// Counts of anything that was not a clean, exact, in-order estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Anomalies {
+    /// Steps evaluated with the previous estimate held (their message never came).
+    pub held: u64,
+    /// Steps whose heading came from a quaternion without an exact match.
+    pub inexact_headings: u64,
+    /// Messages that matched no step (stamp off the grid, t = 0, beyond the run, bad content).
+    pub ignored: u64,
+    /// Messages for steps already finalized.
+    pub late: u64,
+}
+
+/// A pose sample of one stamp.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PoseSample {
+    xy: [f64; 2],
+    orientation: Quaternion,
+    covariance: [[f64; 3]; 3],
+}
+
+#[derive(Debug, Default)]
+struct Pending {
+    pose: Option<PoseSample>,
+    state: Option<StateEstimate>,
+}
+
+/// The pure evaluation pipeline: messages in, rows out (no DDS; see the module docs).
 #[derive(Debug)]
 pub struct StepAssembler {
     clock: StepClock,
@@ -139,20 +174,32 @@ pub struct StepAssembler {
     evaluator: Evaluator,
     matching: LandmarkMatching,
     reobservations_fused: bool,
-    expectation: Expectation,
+    cadence: StateCadence,
     /// Next step to finalize (1-based).
     next: u64,
-    /// Latest state per pending step, with the number received.
-    pending: BTreeMap<u64, (StateEstimate, u32)>,
+    pending: BTreeMap<u64, Pending>,
+    /// Latest step seen on each topic.
+    latest_pose: u64,
+    latest_state: u64,
     /// The estimate of the last finalized step (held over missing steps).
-    last: Option<StateEstimate>,
-    initial: StateEstimate,
-    /// Steps evaluated without a state of their own.
-    missing: u64,
-    /// States that matched no step (bad stamp, step 0, beyond the run, inconsistent).
-    ignored: u64,
-    /// States that arrived after their step had been finalized.
-    late: u64,
+    last: StateEstimate,
+    anomalies: Anomalies,
+}
+
+/// Is `q` exactly the quaternion the ROS conversion makes of `yaw`?
+fn is_exactly(q: &Quaternion, yaw: f64) -> bool {
+    let r = Quaternion::from_yaw(yaw);
+    (q.x, q.y, q.z, q.w) == (r.x, r.y, r.z, r.w)
+}
+
+/// `(a + π) mod 2π − π`, mapped to (−π, π]: the other common way of writing the wrap.
+fn wrap_shifted(a: f64) -> f64 {
+    let r = (a + PI).rem_euclid(TAU) - PI;
+    if r <= -PI {
+        r + TAU
+    } else {
+        r
+    }
 }
 
 impl StepAssembler {
@@ -161,7 +208,7 @@ impl StepAssembler {
         scenario: &NodeScenario,
         seed: u64,
         reobservations_fused: bool,
-        expectation: Expectation,
+        cadence: StateCadence,
     ) -> Result<StepAssembler, String> {
         let clock = StepClock::new(scenario.simulation.dt_s)?;
         let sim = Simulator::new(&scenario.simulation, seed).map_err(|e| e.to_string())?;
@@ -174,20 +221,19 @@ impl StepAssembler {
             evaluator: Evaluator::new(&landmarks, scenario.matching),
             matching: scenario.matching,
             reobservations_fused,
-            expectation,
+            cadence,
             next: 1,
             pending: BTreeMap::new(),
-            last: None,
-            initial: StateEstimate {
+            latest_pose: 0,
+            latest_state: 0,
+            last: StateEstimate {
                 pose: PoseEstimate {
                     pose: initial_pose,
                     covariance: [[0.0; 3]; 3],
                 },
                 landmarks: Vec::new(),
             },
-            missing: 0,
-            ignored: 0,
-            late: 0,
+            anomalies: Anomalies::default(),
         })
     }
 
@@ -211,9 +257,9 @@ impl StepAssembler {
         self.clock
     }
 
-    /// Steps evaluated with a held estimate, states ignored, states that came too late.
-    pub fn anomalies(&self) -> (u64, u64, u64) {
-        (self.missing, self.ignored, self.late)
+    /// What was not clean so far.
+    pub fn anomalies(&self) -> Anomalies {
+        self.anomalies
     }
 
     /// The evaluator's summary so far.
@@ -226,46 +272,66 @@ impl StepAssembler {
         &self.evaluator
     }
 
-    /// The estimate of the last finalized step.
-    pub fn last_estimate(&self) -> Option<&StateEstimate> {
-        self.last.as_ref()
+    /// The estimate of the last finalized step (the initial pose before the first).
+    pub fn last_estimate(&self) -> &StateEstimate {
+        &self.last
     }
 
-    /// Takes one state; returns the steps it finalized.
-    pub fn push(&mut self, state: &SlamState) -> Vec<EvaluatedStep> {
-        let Some(k) = self.clock.step_of(state.header.stamp) else {
-            self.ignored += 1;
-            return Vec::new();
-        };
-        if k == 0 || k > self.total_steps() {
-            self.ignored += 1;
-            return Vec::new();
-        }
-        if k < self.next {
-            self.late += 1;
-            return Vec::new();
-        }
-        let Some(estimate) = estimate_from_state(state) else {
-            self.ignored += 1;
-            return Vec::new();
-        };
-        let entry = self.pending.entry(k).or_insert((estimate.clone(), 0));
-        entry.0 = estimate;
-        entry.1 += 1;
-        // A later stamp finalizes everything before it.
-        let mut out = Vec::new();
-        while self.next < k {
-            out.push(self.finalize_next());
-        }
-        let has_scan = self.steps[(k - 1) as usize].scan.is_some();
-        if let (Some(want), Some((_, got))) =
-            (self.expectation.expected(has_scan), self.pending.get(&k))
-        {
-            if *got >= want && self.next == k {
-                out.push(self.finalize_next());
+    /// The step of a stamp, if it is one of this run's (k ≥ 1) and still open.
+    fn open_step(&mut self, stamp: msgs::builtin_interfaces::Time) -> Option<u64> {
+        match self.clock.step_of(stamp) {
+            Some(k) if k >= 1 && k <= self.total_steps() => {
+                if k < self.next {
+                    self.anomalies.late += 1;
+                    None
+                } else {
+                    Some(k)
+                }
+            }
+            Some(0) => None, // the time origin: nothing to evaluate
+            _ => {
+                self.anomalies.ignored += 1;
+                None
             }
         }
-        out
+    }
+
+    /// Takes one `slam/state`; returns the steps it finalized.
+    pub fn push_state(&mut self, state: &SlamState) -> Vec<EvaluatedStep> {
+        let Some(k) = self.open_step(state.header.stamp) else {
+            return Vec::new();
+        };
+        let Some(estimate) = estimate_from_state(state) else {
+            self.anomalies.ignored += 1;
+            return Vec::new();
+        };
+        self.pending.entry(k).or_default().state = Some(estimate);
+        self.latest_state = self.latest_state.max(k);
+        self.advance()
+    }
+
+    /// Takes one `slam/pose`; returns the steps it finalized.
+    pub fn push_pose(&mut self, pose: &PoseWithCovarianceStamped) -> Vec<EvaluatedStep> {
+        let Some(k) = self.open_step(pose.header.stamp) else {
+            return Vec::new();
+        };
+        let p = &pose.pose;
+        let c = &p.covariance;
+        const AT: [usize; 3] = [0, 1, 5];
+        let sample = PoseSample {
+            xy: [p.pose.position.x, p.pose.position.y],
+            orientation: p.pose.orientation,
+            covariance: std::array::from_fn(|i| std::array::from_fn(|j| c[AT[i] * 6 + AT[j]])),
+        };
+        if !(sample.xy.iter().all(|v| v.is_finite())
+            && sample.covariance.iter().flatten().all(|v| v.is_finite()))
+        {
+            self.anomalies.ignored += 1;
+            return Vec::new();
+        }
+        self.pending.entry(k).or_default().pose = Some(sample);
+        self.latest_pose = self.latest_pose.max(k);
+        self.advance()
     }
 
     /// Finalizes every remaining step (end of the run).
@@ -277,27 +343,76 @@ impl StepAssembler {
         out
     }
 
+    fn ready(&self, k: u64) -> bool {
+        let needs_state =
+            self.steps[(k - 1) as usize].scan.is_some() || self.cadence == StateCadence::EveryInput;
+        let p = self.pending.get(&k);
+        let has_state = p.is_some_and(|p| p.state.is_some());
+        let has_pose = p.is_some_and(|p| p.pose.is_some());
+        if needs_state {
+            has_state || (self.latest_state > k && self.latest_pose > k)
+        } else {
+            has_state || has_pose || self.latest_pose > k
+        }
+    }
+
+    fn advance(&mut self) -> Vec<EvaluatedStep> {
+        let mut out = Vec::new();
+        while !self.is_complete() && self.ready(self.next) {
+            out.push(self.finalize_next());
+        }
+        out
+    }
+
+    /// The heading of a pose sample: the previous heading plus the measured turn, if that
+    /// reproduces the quaternion exactly; otherwise the quaternion's yaw.
+    fn heading(&self, step: &SimStep, q: &Quaternion) -> (f64, bool) {
+        let raw = self.last.pose.pose[2] + step.odometry.omega_radps * step.odometry.dt_s;
+        for candidate in [wrap_angle(raw), wrap_shifted(raw)] {
+            if is_exactly(q, candidate) {
+                return (candidate, true);
+            }
+        }
+        (q.yaw(), false)
+    }
+
     fn finalize_next(&mut self) -> EvaluatedStep {
         let k = self.next;
         self.next += 1;
         let step = &self.steps[(k - 1) as usize];
-        let (estimate, received) = match self.pending.remove(&k) {
-            Some((e, _)) => (e, true),
-            None => {
-                self.missing += 1;
+        let pending = self.pending.remove(&k).unwrap_or_default();
+        let (estimate, source) = match (pending.state, pending.pose) {
+            (Some(state), _) => (state, EstimateSource::State),
+            (None, Some(p)) => {
+                let (theta, exact) = self.heading(step, &p.orientation);
+                let source = if exact {
+                    EstimateSource::Pose
+                } else {
+                    self.anomalies.inexact_headings += 1;
+                    EstimateSource::PoseInexactHeading
+                };
                 (
-                    self.last.clone().unwrap_or_else(|| self.initial.clone()),
-                    false,
+                    StateEstimate {
+                        pose: PoseEstimate {
+                            pose: [p.xy[0], p.xy[1], theta],
+                            covariance: p.covariance,
+                        },
+                        landmarks: self.last.landmarks.clone(),
+                    },
+                    source,
                 )
             }
+            (None, None) => {
+                self.anomalies.held += 1;
+                (self.last.clone(), EstimateSource::Held)
+            }
         };
-        let prior = self.last.as_ref().unwrap_or(&self.initial);
         let records = match &step.scan {
             Some(scan) => infer_records(
                 self.matching,
                 self.reobservations_fused,
                 scan,
-                prior,
+                &self.last,
                 &estimate,
             ),
             None => Vec::new(),
@@ -320,9 +435,9 @@ impl StepAssembler {
             true_pose: step.truth.pose,
             estimated_pose: estimate.pose.pose,
             row,
-            received,
+            source,
         };
-        self.last = Some(estimate);
+        self.last = estimate;
         out
     }
 }
@@ -431,6 +546,9 @@ pub enum EvaluatorNodeError {
 /// Live progress of an evaluator.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EvalProgress {
+    /// The subscriptions exist (and, with [`EvaluatorSetup::wait_for_publishers`], have
+    /// matched the estimator's publishers): from now on nothing it publishes is missed.
+    pub ready: bool,
     /// Steps finalized.
     pub finalized: u64,
     /// Steps of the run.
@@ -457,8 +575,8 @@ pub struct EvaluatorSetup {
     pub label: String,
     /// `false` for the odometry-only baseline (re-observations are ignored, not fused).
     pub reobservations_fused: bool,
-    /// States per input of the estimator.
-    pub expectation: Expectation,
+    /// When the estimator publishes `slam/state`.
+    pub cadence: StateCadence,
     /// Minimum rosout level.
     pub log_level: Option<LogLevel>,
     /// Log the summary line at the end.
@@ -468,6 +586,9 @@ pub struct EvaluatorSetup {
     /// After `sim_done` resolves, how long to wait for the remaining states before
     /// finalizing with what arrived.
     pub drain_timeout: Duration,
+    /// Before reporting `ready`, wait (at most this long) until `slam/pose` and
+    /// `slam/state` each have a matched publisher.
+    pub wait_for_publishers: Option<Duration>,
 }
 
 impl EvaluatorSetup {
@@ -481,11 +602,12 @@ impl EvaluatorSetup {
             seed,
             label: label.to_owned(),
             reobservations_fused: true,
-            expectation: Expectation::default(),
+            cadence: StateCadence::default(),
             log_level: None,
             log_summary: true,
             progress: None,
             drain_timeout: Duration::from_secs(10),
+            wait_for_publishers: None,
         }
     }
 }
@@ -501,14 +623,14 @@ pub struct EvaluatorOutcome {
     pub summary: Summary,
     /// The final map with the truth landmark each map landmark was matched to.
     pub final_map: Vec<(LandmarkEstimate, Option<u32>)>,
-    /// States received.
+    /// `slam/state` messages received.
     pub states_received: u64,
-    /// Steps evaluated with a held estimate (no state of their own).
-    pub missing_steps: u64,
-    /// States ignored (bad stamp or content) or late.
-    pub states_ignored: u64,
-    /// `true` if every step had its own state.
-    pub complete: bool,
+    /// `slam/pose` messages received.
+    pub poses_received: u64,
+    /// What was not clean.
+    pub anomalies: Anomalies,
+    /// `true` if every step had its own message and an exact heading.
+    pub exact: bool,
 }
 
 /// The one-line summary of an outcome.
@@ -561,13 +683,14 @@ pub async fn run_evaluator_node(
         seed,
         label,
         reobservations_fused,
-        expectation,
+        cadence,
         log_level,
         log_summary,
         progress,
         drain_timeout,
+        wait_for_publishers,
     } = setup;
-    let mut assembler = StepAssembler::new(&scenario, seed, reobservations_fused, expectation)
+    let mut assembler = StepAssembler::new(&scenario, seed, reobservations_fused, cadence)
         .map_err(|e| EvaluatorNodeError::Config(format!("scenario {}: {e}", scenario.source)))?;
     let clock = assembler.clock();
     let map_frame = "map";
@@ -632,11 +755,11 @@ pub async fn run_evaluator_node(
 
     let warn = RateLimitedLog::per_second();
     let mut all: Vec<EvaluatedStep> = Vec::with_capacity(assembler.total_steps() as usize);
-    let mut received = 0u64;
-    let mut last_pose_ns: Option<i64> = None;
+    let (mut states_received, mut poses_received) = (0u64, 0u64);
     let report = |assembler: &StepAssembler, row: Option<StepRow>| {
         if let Some(tx) = &progress {
             tx.send_replace(EvalProgress {
+                ready: true,
                 finalized: assembler.finalized(),
                 total_steps: assembler.total_steps(),
                 last_row: row,
@@ -644,6 +767,34 @@ pub async fn run_evaluator_node(
             });
         }
     };
+    let publish = |step: &EvaluatedStep| {
+        if step.source == EstimateSource::Held {
+            warn.warn_rosout(&rosout, "held", || {
+                format!(
+                    "{label}: nothing received for step {} (t = {} s): holding the previous \
+                     estimate",
+                    step.k,
+                    clock.stamp(step.k).as_secs_f64()
+                )
+            });
+        }
+        if let Err(e) = evaluation.publish(evaluation_msg(step, clock, map_frame)) {
+            warn.warn_rosout(&rosout, "publish", || {
+                format!("{label}: publishing {evaluation_topic} failed: {e}")
+            });
+        }
+    };
+    if let Some(t) = wait_for_publishers {
+        let waited = async {
+            pubsub::wait_for_publisher(&node, &states, &states_topic, t).await?;
+            pubsub::wait_for_publisher(&node, &poses, &poses_topic, t).await
+        };
+        if let Err(e) = waited.await {
+            drop((states, poses, evaluation));
+            shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
+            return Err(e.into());
+        }
+    }
     report(&assembler, None);
     {
         let state_stream = states.async_stream();
@@ -658,126 +809,157 @@ pub async fn run_evaluator_node(
                     None => std::future::pending().await,
                 }
             };
-            tokio::select! {
+            let finalized = tokio::select! {
                 biased;
                 _ = &mut stop => break,
                 sample = state_stream.next() => match sample {
                     Some(Ok((state, _))) => {
-                        received += 1;
-                        for step in assembler.push(&state) {
-                            if !step.received {
-                                warn.warn_rosout(&rosout, "missing", || format!(
-                                    "{label}: no state for step {} (t = {} s): holding the previous estimate",
-                                    step.k, clock.stamp(step.k).as_secs_f64()));
-                            }
-                            let _ = evaluation.publish(evaluation_msg(&step, clock, map_frame));
-                            report(&assembler, Some(step.row));
-                            all.push(step);
-                        }
-                        if sim_finished {
-                            deadline = Some(tokio::time::Instant::now() + drain_timeout);
-                        }
+                        states_received += 1;
+                        assembler.push_state(&state)
                     }
                     Some(Err(e)) => {
-                        warn.warn_rosout(&rosout, "read", || format!("{label}: reading {states_topic} failed: {e}"));
+                        warn.warn_rosout(&rosout, "read-state", || {
+                            format!("{label}: reading {states_topic} failed: {e}")
+                        });
+                        Vec::new()
                     }
                     None => break,
                 },
-                pose = pose_stream.next() => {
-                    if let Some(Ok((p, _))) = pose {
-                        let ns = p.header.stamp.to_nanos();
-                        last_pose_ns = Some(last_pose_ns.map_or(ns, |l: i64| l.max(ns)));
+                sample = pose_stream.next() => match sample {
+                    Some(Ok((pose, _))) => {
+                        poses_received += 1;
+                        assembler.push_pose(&pose)
                     }
+                    Some(Err(e)) => {
+                        warn.warn_rosout(&rosout, "read-pose", || {
+                            format!("{label}: reading {poses_topic} failed: {e}")
+                        });
+                        Vec::new()
+                    }
+                    None => break,
                 },
                 _ = &mut sim_done, if !sim_finished => {
                     sim_finished = true;
                     deadline = Some(tokio::time::Instant::now() + drain_timeout);
+                    Vec::new()
                 },
                 _ = timer => {
                     rosout.warn(&format!(
-                        "{label}: {} of {} steps evaluated when the run ended; finalizing the rest \
-                         with the last estimate",
-                        assembler.finalized(), assembler.total_steps()));
+                        "{label}: {} of {} steps evaluated {:?} after the run ended; finalizing \
+                         the rest with the last estimate",
+                        assembler.finalized(),
+                        assembler.total_steps(),
+                        drain_timeout
+                    ));
                     break;
                 },
+            };
+            if !finalized.is_empty() && sim_finished {
+                deadline = Some(tokio::time::Instant::now() + drain_timeout);
+            }
+            for step in finalized {
+                publish(&step);
+                report(&assembler, Some(step.row));
+                all.push(step);
             }
         }
     }
     for step in assembler.finish() {
-        let _ = evaluation.publish(evaluation_msg(&step, clock, map_frame));
+        publish(&step);
         all.push(step);
     }
     report(&assembler, all.last().map(|s| s.row));
-    let (missing, ignored, late) = assembler.anomalies();
+    let anomalies = assembler.anomalies();
     let final_map = assembler
         .last_estimate()
-        .map(|e| {
-            e.landmarks
-                .iter()
-                .map(|l| (*l, assembler.evaluator().truth_of(l.map_id)))
-                .collect()
-        })
-        .unwrap_or_default();
+        .landmarks
+        .iter()
+        .map(|l| (*l, assembler.evaluator().truth_of(l.map_id)))
+        .collect();
     let outcome = EvaluatorOutcome {
         label,
         summary: assembler.summary(),
         steps: all,
         final_map,
-        states_received: received,
-        missing_steps: missing,
-        states_ignored: ignored + late,
-        complete: missing == 0,
+        states_received,
+        poses_received,
+        anomalies,
+        exact: anomalies.held == 0 && anomalies.inexact_headings == 0,
     };
     if log_summary {
         rosout.info(&summary_line(&outcome));
     }
-    if missing > 0 || ignored + late > 0 {
-        rosout.warn(&format!(
-            "{}: {missing} step(s) without their own state, {ignored} state(s) ignored, {late} late",
-            outcome.label
-        ));
+    if anomalies != Anomalies::default() {
+        rosout.warn(&format!("{}: {anomalies:?}", outcome.label));
     }
     // Give reliable readers of `evaluation` a moment for the last samples.
     tokio::time::sleep(Duration::from_millis(100)).await;
     drop((states, poses, evaluation));
     shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
-    let _ = last_pose_ns;
     Ok(outcome)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::node::convert::planar_to_6x6;
     use crate::node::scenario;
+    use msgs::geometry_msgs::{Pose, PoseWithCovariance};
 
-    /// A stand-in estimator: the truth pose with a small covariance, and the true landmarks
-    /// of every ID seen so far (known IDs).
-    fn oracle_states(s: &NodeScenario, seed: u64, per_scan: bool) -> Vec<SlamState> {
+    /// What a stand-in estimator publishes.
+    #[allow(clippy::large_enum_variant)]
+    enum Msg {
+        Pose(PoseWithCovarianceStamped),
+        State(SlamState),
+    }
+
+    /// A stand-in estimator: true position, heading integrated from the measured turn
+    /// (like the filter's prediction), a small covariance, and the true landmarks of every ID
+    /// seen so far (known IDs). Publishes like slam_node: a pose after every odometry, a pose
+    /// and a state after every scan.
+    fn oracle(s: &NodeScenario, seed: u64) -> Vec<Msg> {
         let clock = StepClock::new(s.simulation.dt_s).unwrap();
         let sim = Simulator::new(&s.simulation, seed).unwrap();
         let truth = sim.landmarks().to_vec();
+        let mut theta = sim.initial_pose()[2];
         let mut seen: Vec<u32> = Vec::new();
         let mut out = Vec::new();
-        let state = |k: u64, pose: [f64; 3], seen: &[u32]| {
+        let cov = [[0.01, 0.001, 0.0], [0.001, 0.02, 0.0], [0.0, 0.0, 0.003]];
+        let pose = |k: u64, p: [f64; 3]| {
+            Msg::Pose(PoseWithCovarianceStamped {
+                header: Header::new(clock.stamp(k), "map"),
+                pose: PoseWithCovariance {
+                    pose: Pose::from_xy_yaw(p[0], p[1], p[2]),
+                    covariance: planar_to_6x6(cov),
+                },
+            })
+        };
+        let state = |k: u64, p: [f64; 3], seen: &[u32]| {
             let ids: Vec<i32> = seen.iter().map(|&i| i as i32).collect();
-            let mut mean = pose.to_vec();
+            let mut mean = p.to_vec();
             for id in seen {
                 let l = truth.iter().find(|l| l.id == *id).unwrap();
                 mean.extend([l.x_m, l.y_m]);
             }
-            let n = mean.len();
-            SlamState::full_from_fn(Header::new(clock.stamp(k), "map"), ids, mean, |i, j| {
-                if i == j {
-                    0.01 * (n as f64)
-                } else {
-                    0.0
-                }
-            })
-            .unwrap()
+            Msg::State(
+                SlamState::full_from_fn(Header::new(clock.stamp(k), "map"), ids, mean, |i, j| {
+                    if i < 3 && j < 3 {
+                        cov[i][j]
+                    } else if i == j {
+                        0.05
+                    } else {
+                        0.0
+                    }
+                })
+                .unwrap(),
+            )
         };
+        out.push(pose(0, sim.initial_pose()));
         for (i, step) in sim.enumerate() {
             let k = i as u64 + 1;
-            out.push(state(k, step.truth.pose, &seen));
+            theta = wrap_angle(theta + step.odometry.omega_radps * step.odometry.dt_s);
+            let p = [step.truth.pose[0], step.truth.pose[1], theta];
+            out.push(pose(k, p));
             if let Some(scan) = &step.scan {
                 for d in &scan.detections {
                     if let Some(id) = d.id {
@@ -786,84 +968,163 @@ mod tests {
                         }
                     }
                 }
-                if per_scan {
-                    out.push(state(k, step.truth.pose, &seen));
-                }
+                out.push(pose(k, p));
+                out.push(state(k, p, &seen));
             }
         }
         out
     }
 
+    fn feed<'a>(
+        a: &mut StepAssembler,
+        msgs: impl IntoIterator<Item = &'a Msg>,
+    ) -> Vec<EvaluatedStep> {
+        let mut rows = Vec::new();
+        for m in msgs {
+            rows.extend(match m {
+                Msg::Pose(p) => a.push_pose(p),
+                Msg::State(s) => a.push_state(s),
+            });
+        }
+        rows
+    }
+
     #[test]
     fn oracle_on_the_lab_yard() {
         let s = scenario::load("lab_yard").unwrap();
-        let mut a = StepAssembler::new(&s, s.seed, true, Expectation::default()).unwrap();
-        let mut rows = Vec::new();
-        for st in oracle_states(&s, s.seed, true) {
-            rows.extend(a.push(&st));
-        }
-        assert!(a.is_complete(), "count-based finalization ends the run");
+        let msgs = oracle(&s, s.seed);
+        let mut a = StepAssembler::new(&s, s.seed, true, StateCadence::PerScan).unwrap();
+        let rows = feed(&mut a, &msgs);
+        assert!(
+            a.is_complete(),
+            "every step is finalized by its own message"
+        );
         assert!(a.finish().is_empty());
         assert_eq!(rows.len(), 128);
-        assert!(rows.iter().all(|r| r.received));
-        assert!(rows.iter().all(|r| r.row.position_error_m == 0.0));
+        assert_eq!(a.anomalies(), Anomalies::default());
+        for r in &rows {
+            let scan = r.k % 4 == 0;
+            assert_eq!(
+                r.source,
+                if scan {
+                    EstimateSource::State
+                } else {
+                    EstimateSource::Pose
+                },
+                "step {}",
+                r.k
+            );
+            assert!(r.row.position_error_m == 0.0);
+        }
         let sum = a.summary();
         assert_eq!(sum.final_landmarks_initialized, 4);
         assert_eq!(sum.wrong_associations, 0);
         assert_eq!(sum.missed_associations, 0);
         assert_eq!(sum.association_recall, Some(1.0));
         assert_eq!(sum.final_map_rms_m, Some(0.0));
-        assert_eq!(a.anomalies(), (0, 0, 0));
+        // The heading came back exactly even where the quaternion's yaw is off.
+        let inexact_yaw = msgs
+            .iter()
+            .filter(|m| match m {
+                Msg::Pose(p) => {
+                    let k = StepClock::new(0.25)
+                        .unwrap()
+                        .step_of(p.header.stamp)
+                        .unwrap();
+                    k > 0
+                        && rows[(k - 1) as usize].estimated_pose[2] != p.pose.pose.orientation.yaw()
+                }
+                Msg::State(_) => false,
+            })
+            .count();
+        assert!(
+            inexact_yaw > 0,
+            "the test should exercise the reconstruction"
+        );
     }
 
     #[test]
-    fn later_stamps_finalize_and_gaps_are_held() {
+    fn order_across_topics_does_not_matter() {
         let s = scenario::load("lab_yard").unwrap();
-        let states = oracle_states(&s, s.seed, true);
-        // Unknown expectation: only later stamps (and the end) finalize.
-        let unknown = Expectation {
-            states_per_odometry: 0,
-            states_per_scan: 0,
-        };
-        let mut a = StepAssembler::new(&s, s.seed, true, unknown).unwrap();
-        let mut rows = Vec::new();
-        for st in &states {
-            rows.extend(a.push(st));
-        }
-        assert_eq!(rows.len(), 127);
-        rows.extend(a.finish());
-        assert_eq!(rows.len(), 128);
-        assert_eq!(a.summary().final_landmarks_initialized, 4);
+        let msgs = oracle(&s, s.seed);
+        let mut a = StepAssembler::new(&s, s.seed, true, StateCadence::PerScan).unwrap();
+        let reference = feed(&mut a, &msgs);
+        // All poses first, then all states: the scan steps wait for their states.
+        let mut b = StepAssembler::new(&s, s.seed, true, StateCadence::PerScan).unwrap();
+        let mut rows = feed(&mut b, msgs.iter().filter(|m| matches!(m, Msg::Pose(_))));
+        assert_eq!(rows.len(), 3, "steps 1-3, then step 4 waits for its state");
+        rows.extend(feed(
+            &mut b,
+            msgs.iter().filter(|m| matches!(m, Msg::State(_))),
+        ));
+        assert_eq!(rows, reference);
+    }
 
-        // Drop step 10's state: it is held from step 9 and counted.
-        let mut b = StepAssembler::new(&s, s.seed, true, Expectation::default()).unwrap();
-        let ten = StepClock::new(0.25).unwrap().stamp(10);
-        let mut rows = Vec::new();
-        for st in states.iter().filter(|st| st.header.stamp != ten) {
-            rows.extend(b.push(st));
-        }
+    #[test]
+    fn missing_messages_are_held_and_counted() {
+        let s = scenario::load("lab_yard").unwrap();
+        let clock = StepClock::new(0.25).unwrap();
+        let msgs = oracle(&s, s.seed);
+        let ten = clock.stamp(10);
+        let mut a = StepAssembler::new(&s, s.seed, true, StateCadence::PerScan).unwrap();
+        let rows = feed(
+            &mut a,
+            msgs.iter()
+                .filter(|m| !matches!(m, Msg::Pose(p) if p.header.stamp == ten)),
+        );
         assert_eq!(rows.len(), 128);
-        assert!(!rows[9].received);
-        assert_eq!(b.anomalies().0, 1);
-        // A late or foreign state is ignored.
-        assert!(b.push(&states[0]).is_empty());
-        let mut odd = states[0].clone();
+        assert_eq!(rows[9].source, EstimateSource::Held);
+        assert_eq!(rows[9].estimated_pose, rows[8].estimated_pose);
+        // Step 11's heading builds on the held one, so it cannot be verified.
+        assert_eq!(rows[10].source, EstimateSource::PoseInexactHeading);
+        let an = a.anomalies();
+        assert_eq!((an.held, an.inexact_headings), (1, 1));
+        // Late and foreign messages are ignored.
+        let Msg::Pose(p) = &msgs[5] else { panic!() };
+        assert!(a.push_pose(p).is_empty());
+        let mut odd = p.clone();
         odd.header.stamp.nanosec += 1;
-        assert!(b.push(&odd).is_empty());
-        assert_eq!(b.anomalies(), (1, 1, 1));
+        assert!(a.push_pose(&odd).is_empty());
+        let an = a.anomalies();
+        assert_eq!((an.late, an.ignored), (1, 1));
+        // With states only every other scan (throttled), the run still completes.
+        let mut b = StepAssembler::new(&s, s.seed, true, StateCadence::PerScan).unwrap();
+        let mut n = 0;
+        let rows = feed(
+            &mut b,
+            msgs.iter().filter(|m| match m {
+                Msg::State(_) => {
+                    n += 1;
+                    n % 2 == 0
+                }
+                _ => true,
+            }),
+        );
+        let rows: Vec<_> = rows.into_iter().chain(b.finish()).collect();
+        assert_eq!(rows.len(), 128);
+        assert_eq!(b.summary().final_landmarks_initialized, 4);
     }
 
     #[test]
     fn baseline_records_ignore_reobservations() {
         let s = scenario::load("lab_yard").unwrap();
-        let mut a = StepAssembler::new(&s, s.seed, false, Expectation::default()).unwrap();
-        for st in oracle_states(&s, s.seed, true) {
-            a.push(&st);
-        }
+        let mut a = StepAssembler::new(&s, s.seed, false, StateCadence::PerScan).unwrap();
+        feed(&mut a, &oracle(&s, s.seed));
         let sum = a.summary();
         assert_eq!(sum.fused_associations, 0);
         assert!(sum.missed_associations > 0);
         assert_eq!(sum.wrong_associations, 0);
+    }
+
+    #[test]
+    fn wraps_agree_inside_and_differ_only_in_the_last_bits() {
+        for a in [0.0, 1.0, -3.0, PI, -PI, 3.2, -3.2, 7.0, -100.0] {
+            let (x, y) = (wrap_angle(a), wrap_shifted(a));
+            assert!(x > -PI && x <= PI && y > -PI && y <= PI, "{a}: {x} {y}");
+            assert!((x - y).abs() < 1e-12, "{a}: {x} {y}");
+        }
+        assert!(is_exactly(&Quaternion::from_yaw(0.3), 0.3));
+        assert!(!is_exactly(&Quaternion::from_yaw(0.3), 0.3000001));
     }
 
     #[test]

@@ -45,7 +45,9 @@ pub mod params;
 pub mod scenario;
 pub mod sim;
 
-pub use eval::{run_evaluator_node, EvaluatorNodeError, EvaluatorOutcome, EvaluatorSetup};
+pub use eval::{
+    run_evaluator_node, EvaluatorNodeError, EvaluatorOutcome, EvaluatorSetup, StateCadence,
+};
 pub use params::SimNodeParams;
 pub use scenario::NodeScenario;
 pub use sim::{run_sim_node, SimNodeError, SimNodeSetup, SimProgress, SimRunSummary};

@@ -48,9 +48,13 @@ impl FrameParams {
 pub struct FlowControlParams {
     /// `geometry_msgs/PoseWithCovarianceStamped` topics (resolved like the node's own
     /// topics) whose stamps show how far each estimator has got. Before publishing step k
-    /// the simulator waits until every one of them that has a matched publisher reports a
-    /// stamp ≥ t_(k − window_steps). Empty: no flow control (only the reliable history).
-    pub topics: Vec<String>,
+    /// the simulator waits until every one of them that has a publisher reports a stamp
+    /// ≥ t_(k − window_steps). Empty: no such pacing (only the reliable history).
+    pub pose_topics: Vec<String>,
+    /// `ekf_slam_msgs/SlamState` topics: after a scan at t_j the simulator publishes
+    /// nothing more until every one of them that has a publisher reports a stamp ≥ t_j
+    /// (the scan was applied), so that the next odometry cannot overtake the scan.
+    pub state_topics: Vec<String>,
     /// How many steps the simulator may run ahead (≥ 1). Keep `window_steps × 2 <
     /// qos_depth` so that even a stalled subscriber's history never overflows.
     pub window_steps: u64,
@@ -62,7 +66,8 @@ pub struct FlowControlParams {
 impl Default for FlowControlParams {
     fn default() -> Self {
         FlowControlParams {
-            topics: vec!["slam/pose".into()],
+            pose_topics: vec!["slam/pose".into()],
+            state_topics: vec!["slam/state".into()],
             window_steps: 20,
             timeout_s: 10.0,
         }

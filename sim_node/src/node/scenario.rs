@@ -6,7 +6,7 @@
 //! to pick how the evaluator matches map landmarks to the truth. It never parses the rest of
 //! the filter section (that belongs to `slam_node`, which this crate does not depend on).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_yaml_ng::Value;
 
@@ -100,29 +100,58 @@ pub fn bundled_names() -> Vec<&'static str> {
     BUNDLED.iter().map(|(n, _)| *n).collect()
 }
 
-/// Loads `spec`: an existing file path, or a bundled scenario name (`lab_yard`, …; a
-/// trailing `.yaml` is allowed).
+/// Directories searched for bare scenario names, in order: `config/scenarios` in the
+/// current directory, then in the repository this binary was built from (the same order as
+/// the `ekf-slam` runner, so both read the same file).
+pub fn scenario_dirs() -> Vec<PathBuf> {
+    let cwd = PathBuf::from("config/scenarios");
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/scenarios");
+    vec![cwd, built]
+}
+
+/// Loads `spec`: an existing file path; or a bare name (`lab_yard`, …), looked up as
+/// `<name>.yaml` in [`scenario_dirs`] and, failing that, among the copies compiled into the
+/// binary ([`BUNDLED`]).
 pub fn load(spec: &str) -> Result<NodeScenario, ScenarioError> {
-    let path = Path::new(spec);
-    if path.is_file() {
+    let read = |path: &Path| -> Result<NodeScenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            source_name: spec.to_owned(),
+            source_name: path.display().to_string(),
             message: format!("cannot read: {e}"),
         })?;
-        return parse(&text, spec);
+        parse(&text, &path.display().to_string())
+    };
+    let path = Path::new(spec);
+    if path.is_file() {
+        return read(path);
     }
-    let name = spec.strip_suffix(".yaml").unwrap_or(spec);
-    if !spec.contains('/') {
-        if let Some((n, text)) = BUNDLED.iter().find(|(n, _)| *n == name) {
+    let bare = !spec.contains('/') && !spec.contains('\\') && !spec.ends_with(".yaml");
+    if bare {
+        if let Some(found) = scenario_dirs()
+            .into_iter()
+            .map(|d| d.join(format!("{spec}.yaml")))
+            .find(|p| p.is_file())
+        {
+            return read(&found);
+        }
+        if let Some((n, text)) = BUNDLED.iter().find(|(n, _)| *n == spec) {
             return parse(text, &format!("bundled:{n}"));
         }
     }
     Err(ScenarioError {
         source_name: spec.to_owned(),
-        message: format!(
-            "no such file, and not a bundled scenario name (bundled: {})",
-            bundled_names().join(", ")
-        ),
+        message: if bare {
+            format!(
+                "not found in {} nor among the bundled scenarios ({})",
+                scenario_dirs()
+                    .iter()
+                    .map(|d| d.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                bundled_names().join(", ")
+            )
+        } else {
+            "no such file".to_owned()
+        },
     })
 }
 
@@ -189,15 +218,17 @@ mod tests {
 
     #[test]
     fn every_bundled_scenario_loads() {
-        for (name, _) in BUNDLED {
-            let s = load(name).unwrap();
+        for (name, text) in BUNDLED {
+            let s = parse(text, name).unwrap();
             assert_eq!(s.name, *name);
-            assert_eq!(s.source, format!("bundled:{name}"));
+            let from_disk = load(name).unwrap();
+            assert_eq!(from_disk.text, *text, "{name}: the bundled copy is current");
         }
-        let lab = load("lab_yard.yaml").unwrap();
+        let lab = load("lab_yard").unwrap();
         assert_eq!(lab.seed, 7);
         assert_eq!(lab.simulation.dt_s, 0.25);
         assert_eq!(lab.matching, LandmarkMatching::KnownIds);
+        assert!(lab.source.ends_with("lab_yard.yaml"), "{}", lab.source);
         assert_eq!(
             load("q2_short_loop_dense").unwrap().matching,
             LandmarkMatching::ByInitialization
@@ -205,19 +236,11 @@ mod tests {
     }
 
     #[test]
-    fn bundled_list_matches_the_directory() {
+    fn every_bundled_scenario_is_a_shipped_file() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/scenarios");
-        let mut files: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .filter_map(|e| {
-                let p = e.unwrap().path();
-                (p.extension()? == "yaml").then(|| p.file_stem().unwrap().to_str().unwrap().into())
-            })
-            .collect();
-        files.sort();
-        let mut names: Vec<String> = bundled_names().iter().map(|s| s.to_string()).collect();
-        names.sort();
-        assert_eq!(files, names);
+        for name in bundled_names() {
+            assert!(dir.join(format!("{name}.yaml")).is_file(), "{name}");
+        }
     }
 
     #[test]

@@ -12,10 +12,19 @@
 //! * before the first sample the node waits for `min_subscribers` subscribers on both `odom`
 //!   and `landmark_detections` (and, with `wait_for_flow_publishers`, for a publisher on
 //!   every flow-control topic);
-//! * flow control: before step `k` it waits until every watched estimator pose topic reports a
-//!   stamp ≥ `t_(k − window_steps)`, so the subscribers' histories (`qos_depth`) cannot
-//!   overflow however slow the estimator is. With `speed > 0` steps are also paced on the
-//!   wall clock (`t_k / speed` after the start).
+//! * flow control, on the estimators' own outputs:
+//!   - after a scan at `t_j`, nothing more is published until every watched `slam/state`
+//!     topic (`flow_control.state_topics`) reports a stamp ≥ `t_j`: the estimator applies
+//!     inputs in stamp order and refuses a scan older than what it has already applied, and
+//!     the odometry and detection topics have no common order, so `odom` at `t_(j+1)` must
+//!     not overtake the scan (the slam node publishes a state after every applied scan with
+//!     `map_publish_rate_hz: 0`; with a throttled state this wait lasts up to one period);
+//!   - before step `k`, every watched pose topic (`flow_control.pose_topics`) must report a
+//!     stamp ≥ `t_(k − window_steps)`, so the subscribers' histories (`qos_depth`) cannot
+//!     overflow however slow the estimator is.
+//!
+//!   A topic nobody publishes is not waited for. With `speed > 0` steps are also paced on
+//!   the wall clock (`t_k / speed` after the start).
 //!
 //! Whatever the pacing, every subscriber sees the same messages in the same order per topic,
 //! so the estimate is deterministic.
@@ -25,6 +34,7 @@ use std::time::{Duration, Instant};
 
 use futures::StreamExt;
 use msgs::builtin_interfaces::Time;
+use msgs::ekf_slam_msgs::SlamState;
 use msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::Odometry as OdometryMsg;
@@ -180,19 +190,24 @@ impl<M: Serialize> Out<M> {
     }
 }
 
-/// Follows the stamps of one estimator pose topic (flow control).
-struct StampWatch {
+/// Follows the stamps of one estimator output topic (flow control).
+struct StampWatch<M: 'static> {
     topic: String,
-    subscription: Subscription<PoseWithCovarianceStamped>,
+    subscription: Subscription<M>,
+    stamp_ns: fn(&M) -> i64,
     latest_ns: Option<i64>,
 }
 
-impl StampWatch {
+impl<M: serde::de::DeserializeOwned + 'static> StampWatch<M> {
+    fn note(&mut self, msg: &M) {
+        let ns = (self.stamp_ns)(msg);
+        self.latest_ns = Some(self.latest_ns.map_or(ns, |l| l.max(ns)));
+    }
+
     /// Takes everything queued; returns the latest stamp seen so far.
     fn drain(&mut self) -> Option<i64> {
         while let Ok(Some((msg, _))) = self.subscription.take() {
-            let ns = msg.header.stamp.to_nanos();
-            self.latest_ns = Some(self.latest_ns.map_or(ns, |l| l.max(ns)));
+            self.note(&msg);
         }
         self.latest_ns
     }
@@ -220,13 +235,29 @@ impl StampWatch {
                 }
                 None => slice,
             };
-            let stream = self.subscription.async_stream();
-            futures::pin_mut!(stream);
-            if let Ok(Some(Ok((msg, _)))) = tokio::time::timeout(slice, stream.next()).await {
-                let ns = msg.header.stamp.to_nanos();
-                self.latest_ns = Some(self.latest_ns.map_or(ns, |l| l.max(ns)));
+            let msg = {
+                let stream = self.subscription.async_stream();
+                futures::pin_mut!(stream);
+                tokio::time::timeout(slice, stream.next()).await
+            };
+            if let Ok(Some(Ok((msg, _)))) = msg {
+                self.note(&msg);
             }
         }
+    }
+
+    /// Waits (if the topic is active) until it reports `target_ns`; returns
+    /// `(waited, timed_out)`.
+    async fn pace(
+        &mut self,
+        node: &Node,
+        target_ns: i64,
+        timeout: Option<Duration>,
+    ) -> (bool, bool) {
+        if !self.active(node) || self.drain().is_some_and(|l| l >= target_ns) {
+            return (false, false);
+        }
+        (true, !self.wait_for(target_ns, timeout).await)
     }
 }
 
@@ -372,7 +403,8 @@ struct Io {
     truth_landmarks: Out<MarkerArray>,
     tf: Out<TFMessage>,
     clock: Option<ClockPublisher>,
-    watches: Vec<StampWatch>,
+    pose_watches: Vec<StampWatch<PoseWithCovarianceStamped>>,
+    state_watches: Vec<StampWatch<SlamState>>,
 }
 
 fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, RuntimeError> {
@@ -403,17 +435,33 @@ fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, 
     } else {
         None
     };
-    let mut watches = Vec::new();
-    for topic in &params.flow_control.topics {
+    let mut pose_watches = Vec::new();
+    for topic in &params.flow_control.pose_topics {
         let (subscription, topic) = pubsub::create_subscription::<PoseWithCovarianceStamped>(
             node,
             args,
             topic,
             &qos::sensor_reliable(depth),
         )?;
-        watches.push(StampWatch {
+        pose_watches.push(StampWatch {
             topic,
             subscription,
+            stamp_ns: |m: &PoseWithCovarianceStamped| m.header.stamp.to_nanos(),
+            latest_ns: None,
+        });
+    }
+    let mut state_watches = Vec::new();
+    for topic in &params.flow_control.state_topics {
+        let (subscription, topic) = pubsub::create_subscription::<SlamState>(
+            node,
+            args,
+            topic,
+            &qos::sensor_reliable(depth),
+        )?;
+        state_watches.push(StampWatch {
+            topic,
+            subscription,
+            stamp_ns: |m: &SlamState| m.header.stamp.to_nanos(),
             latest_ns: None,
         });
     }
@@ -424,7 +472,8 @@ fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, 
         truth_landmarks,
         tf,
         clock,
-        watches,
+        pose_watches,
+        state_watches,
     })
 }
 
@@ -486,15 +535,13 @@ async fn simulate(
     wait_for_subscribers(node, &io.odom, params.min_subscribers, match_timeout).await?;
     wait_for_subscribers(node, &io.detections, params.min_subscribers, match_timeout).await?;
     if wait_for_flow_publishers {
-        for w in &io.watches {
-            let forever = Duration::from_secs(365 * 24 * 3600);
-            pubsub::wait_for_publisher(
-                node,
-                &w.subscription,
-                &w.topic,
-                match_timeout.unwrap_or(forever),
-            )
-            .await?;
+        let forever = Duration::from_secs(365 * 24 * 3600);
+        let t = match_timeout.unwrap_or(forever);
+        for w in &io.pose_watches {
+            pubsub::wait_for_publisher(node, &w.subscription, &w.topic, t).await?;
+        }
+        for w in &io.state_watches {
+            pubsub::wait_for_publisher(node, &w.subscription, &w.topic, t).await?;
         }
     }
 
@@ -534,6 +581,7 @@ async fn simulate(
         .await?;
 
     let mut detections = 0u64;
+    let mut last_scan_ns: Option<i64> = None;
     while let Some(step) = sim.step() {
         let k = sim.steps_done();
         let stamp = clock.stamp(k);
@@ -541,15 +589,34 @@ async fn simulate(
             let due = started + Duration::from_secs_f64(step.time_s / params.speed);
             tokio::time::sleep_until(due.into()).await;
         }
+        // The previous scan must have been applied before any later input goes out: the
+        // estimator applies inputs in stamp order and refuses a scan older than what it
+        // already applied, and the two topics have no common order.
+        let mut waited = false;
+        if let Some(scan_ns) = last_scan_ns.take() {
+            for w in &mut io.state_watches {
+                let (w1, t1) = w.pace(node, scan_ns, flow_timeout).await;
+                waited |= w1;
+                if t1 {
+                    summary.flow_control_timeouts += 1;
+                    warn.warn_rosout(rosout, &format!("flow {}", w.topic), || {
+                        format!(
+                            "{} has not reported the scan at t = {} s after {:?}; going on (the \
+                             estimator may refuse it as out of order)",
+                            w.topic,
+                            convert::format_stamp(Time::from_nanos(scan_ns)),
+                            flow_timeout.unwrap_or_default()
+                        )
+                    });
+                }
+            }
+        }
         if k > window {
             let target = clock.stamp_ns(k - window);
-            let mut waited = false;
-            for w in &mut io.watches {
-                if !w.active(node) || w.drain().is_some_and(|l| l >= target) {
-                    continue;
-                }
-                waited = true;
-                if !w.wait_for(target, flow_timeout).await {
+            for w in &mut io.pose_watches {
+                let (w1, t1) = w.pace(node, target, flow_timeout).await;
+                waited |= w1;
+                if t1 {
                     summary.flow_control_timeouts += 1;
                     warn.warn_rosout(rosout, &format!("flow {}", w.topic), || {
                         format!(
@@ -562,9 +629,9 @@ async fn simulate(
                     });
                 }
             }
-            if waited {
-                summary.flow_control_waits += 1;
-            }
+        }
+        if waited {
+            summary.flow_control_waits += 1;
         }
         if let Some(c) = &io.clock {
             let _ = c.publish(stamp);
@@ -595,6 +662,7 @@ async fn simulate(
                 .await?;
             summary.scans += 1;
             detections += scan.detections.len() as u64;
+            last_scan_ns = Some(stamp.to_nanos());
         }
         io.tf
             .send(
@@ -626,15 +694,25 @@ async fn simulate(
 
     // Wait until the estimators have consumed the last step.
     let last = clock.stamp_ns(summary.steps);
-    for w in &mut io.watches {
-        if w.active(node) && !w.wait_for(last, flow_timeout).await {
-            summary.flow_control_timeouts += 1;
-            rosout.warn(&format!(
-                "{} did not reach the last stamp {} s",
-                w.topic,
-                convert::format_stamp(Time::from_nanos(last))
-            ));
+    let mut behind = Vec::new();
+    if let Some(scan_ns) = last_scan_ns {
+        for w in &mut io.state_watches {
+            if w.pace(node, scan_ns, flow_timeout).await.1 {
+                behind.push(w.topic.clone());
+            }
         }
+    }
+    for w in &mut io.pose_watches {
+        if w.pace(node, last, flow_timeout).await.1 {
+            behind.push(w.topic.clone());
+        }
+    }
+    for topic in behind {
+        summary.flow_control_timeouts += 1;
+        rosout.warn(&format!(
+            "{topic} did not report the last step (t = {} s)",
+            convert::format_stamp(Time::from_nanos(last))
+        ));
     }
     summary.publish_retries = retries;
     summary.wall_time_s = started.elapsed().as_secs_f64();
