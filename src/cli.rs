@@ -136,14 +136,80 @@ fn print_consistency(mc: &MonteCarlo) {
     }
 }
 
-/// `ekf-slam experiments [--out DIR] [--runs N]`.
-pub fn experiments(args: ExperimentsArgs) -> Result<()> {
-    let _ = args;
-    anyhow::bail!("not yet")
+/// Progress of the experiments: one bar over all configurations × runs.
+struct ExperimentsBar(ProgressBar);
+
+impl ekf_slam::experiments::Progress for ExperimentsBar {
+    fn start(&self, label: &str) {
+        self.0.set_message(label.to_string());
+    }
+    fn run_done(&self) {
+        self.0.inc(1);
+    }
 }
 
-/// `ekf-slam bench [--landmarks ...] [--json]`.
+/// `git describe --always --dirty` of the current directory, or `unknown`.
+fn revision() -> String {
+    std::process::Command::new("git")
+        .args(["describe", "--always", "--dirty", "--abbrev=12"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// `ekf-slam experiments [--out DIR] [--runs N]`.
+pub fn experiments(args: ExperimentsArgs) -> Result<()> {
+    let runs = args.runs as usize;
+    let command = std::iter::once("ekf-slam".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let settings = ekf_slam::experiments::Settings {
+        runs,
+        threads: threads(args.threads, runs),
+        command,
+        revision: revision(),
+    };
+    let total = (ekf_slam::experiments::configuration_count() * runs) as u64;
+    let bar = ExperimentsBar(progress_bar(total, "experiments"));
+    bar.0.set_style(
+        ProgressStyle::with_template("{msg:40} [{bar:30}] {pos}/{len} runs ({elapsed})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let started = std::time::Instant::now();
+    let path = ekf_slam::experiments::run(&settings, &args.out, &bar)
+        .with_context(|| format!("running the experiments into {}", args.out.display()))?;
+    bar.0.finish_and_clear();
+    println!(
+        "wrote {} ({} runs per configuration, {:.1} s)",
+        path.display(),
+        runs,
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `ekf-slam bench [--landmarks 100,500,1000,2000] [--json]`.
 pub fn bench(args: BenchArgs) -> Result<()> {
-    let _ = args;
-    anyhow::bail!("not yet")
+    anyhow::ensure!(
+        !args.landmarks.is_empty() && args.landmarks.iter().all(|&n| n > 0),
+        "--landmarks needs one or more positive map sizes"
+    );
+    let show = !args.json && std::io::stderr().is_terminal();
+    let report = ekf_slam::bench::run(&args.landmarks, &|r| {
+        if show {
+            eprintln!("measured {} landmarks", r.landmarks);
+        }
+    });
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        print!("{}", ekf_slam::bench::text_table(&report));
+    }
+    Ok(())
 }

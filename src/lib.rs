@@ -21,7 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod adapter;
-// pub mod bench;
+pub mod bench;
 pub mod experiments;
 pub mod monte_carlo;
 pub mod output;

@@ -70,6 +70,8 @@ pub struct FinalMetrics {
     pub association_recall: Option<f64>,
     /// Largest position error over the run, m.
     pub max_position_error_m: f64,
+    /// Time average of the run's pose NEES over the steps where it is defined.
+    pub nees_time_mean: Option<f64>,
 }
 
 /// One method over all runs.
@@ -89,8 +91,8 @@ pub struct MethodStats {
     pub nees_in_band_fraction: Option<f64>,
     /// Number of steps with a defined average NEES.
     pub nees_steps: usize,
-    /// The longest revisit (loop closure) of the first run.
-    pub first_run_revisit: Option<Revisit>,
+    /// The loop closure of the first run ([`crate::runner::MethodRun::loop_closure`]).
+    pub first_run_closure: Option<Revisit>,
 }
 
 impl MethodStats {
@@ -103,6 +105,21 @@ impl MethodStats {
     pub fn mean_defined(&self, f: impl Fn(&FinalMetrics) -> Option<f64>) -> Option<f64> {
         let v: Vec<f64> = self.finals.iter().filter_map(f).collect();
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    }
+
+    /// Median of an optional final metric over the runs where it is defined.
+    pub fn median_defined(&self, f: impl Fn(&FinalMetrics) -> Option<f64>) -> Option<f64> {
+        let mut v: Vec<f64> = self.finals.iter().filter_map(f).collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        Some(if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        })
     }
 
     /// The per-step averages at the last step at or before `time_s`.
@@ -170,6 +187,7 @@ impl FinalMetrics {
             association_precision: run.summary.association_precision,
             association_recall: run.summary.association_recall,
             max_position_error_m: run.summary.max_position_error_m,
+            nees_time_mean: run.summary.mean_pose_nees,
         }
     }
 }
@@ -191,7 +209,7 @@ impl Digest {
                 .collect(),
             map_rms: m.clone().map(|r| r.map_rms_m).collect(),
             finals: FinalMetrics::of(run, seed),
-            revisit: run.longest_revisit,
+            revisit: run.loop_closure,
         }
     }
 }
@@ -237,7 +255,7 @@ fn aggregate(
         nees_in_band_fraction: (!defined.is_empty()).then(|| inside as f64 / defined.len() as f64),
         nees_steps: defined.len(),
         finals: digests.iter().map(|d| d.finals).collect(),
-        first_run_revisit: digests.first().and_then(|d| d.revisit),
+        first_run_closure: digests.first().and_then(|d| d.revisit),
         steps,
     }
 }

@@ -52,6 +52,23 @@ pub fn ellipse(center: (f64, f64), cov: [[f64; 2]; 2], k: f64, segments: usize) 
         .collect()
 }
 
+/// At most about `max` points of `points`: every k-th one and the last.
+fn thin(points: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
+    let k = points.len().div_ceil(max.max(1)).max(1);
+    if k == 1 {
+        return points;
+    }
+    let last = points.last().copied();
+    let mut out: Vec<(f64, f64)> = points.into_iter().step_by(k).collect();
+    if out.last().copied() != last {
+        out.extend(last);
+    }
+    out
+}
+
+/// Points per drawn line (keeps the SVG files small; the CSV has every step).
+const MAX_POINTS: usize = 800;
+
 /// Extends `lo..hi` by `frac` of its length on each side (at least `min_pad`).
 fn padded(lo: f64, hi: f64, frac: f64, min_pad: f64) -> (f64, f64) {
     let pad = ((hi - lo) * frac).max(min_pad);
@@ -75,9 +92,9 @@ pub fn map_svg(run: &RunResult, title: &str) -> Result<String, PlotError> {
             }))
             .collect()
     };
-    let true_path = path(slam, true);
-    let slam_path = path(slam, false);
-    let odo_path = path(odo, false);
+    let true_path = thin(path(slam, true), MAX_POINTS);
+    let slam_path = thin(path(slam, false), MAX_POINTS);
+    let odo_path = thin(path(odo, false), MAX_POINTS);
     let ellipses: Vec<Vec<(f64, f64)>> = slam
         .final_map
         .iter()
@@ -503,13 +520,13 @@ pub fn errors_svg(run: &MethodRun, title: &str) -> Result<String, PlotError> {
                 lines: vec![Series {
                     label: format!("{} error", run.method.label()),
                     color,
-                    points: err,
+                    points: thin(err, MAX_POINTS),
                     dashed: false,
                 }],
                 bands: vec![Band {
                     label: "±3σ (filter)".into(),
                     color,
-                    half_width: sig,
+                    half_width: thin(sig, MAX_POINTS),
                 }],
                 hband: None,
                 log_y: false,
@@ -533,7 +550,7 @@ pub fn nees_svg(mc: &MonteCarlo, title: &str) -> Result<String, PlotError> {
         Series {
             label: format!("{} average NEES", m.label()),
             color,
-            points: pts,
+            points: thin(pts, MAX_POINTS),
             dashed,
         }
     };
@@ -570,19 +587,23 @@ pub fn error_sigma_svg(mc: &MonteCarlo, title: &str) -> Result<String, PlotError
         lines.push(Series {
             label: format!("{} mean position error", m.label()),
             color,
-            points: s
-                .iter()
-                .map(|x| (x.time_s, x.position_error_mean_m))
-                .collect(),
+            points: thin(
+                s.iter()
+                    .map(|x| (x.time_s, x.position_error_mean_m))
+                    .collect(),
+                MAX_POINTS,
+            ),
             dashed: false,
         });
         lines.push(Series {
             label: format!("{} mean σ (√(Pxx+Pyy))", m.label()),
             color,
-            points: s
-                .iter()
-                .map(|x| (x.time_s, x.position_sigma_mean_m))
-                .collect(),
+            points: thin(
+                s.iter()
+                    .map(|x| (x.time_s, x.position_sigma_mean_m))
+                    .collect(),
+                MAX_POINTS,
+            ),
             dashed: true,
         });
     }

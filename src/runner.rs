@@ -133,9 +133,10 @@ pub struct MethodRun {
     pub summary: Summary,
     /// The final map.
     pub final_map: Vec<MappedLandmark>,
-    /// The re-observation that ended the longest time out of sight of any landmark (the
-    /// loop closure in a loop scenario); the earliest one if several tie.
-    pub longest_revisit: Option<Revisit>,
+    /// The loop closure found from the data: the earliest re-observation of a landmark
+    /// after it was out of sight for at least half of the longest such interval of the
+    /// run (in a loop scenario, the first sighting of the start area's landmarks again).
+    pub loop_closure: Option<Revisit>,
 }
 
 /// One simulated run seen by both estimators.
@@ -170,8 +171,12 @@ struct Track {
     evaluator: Evaluator,
     steps: Vec<StepRecord>,
     last_seen_s: HashMap<u32, f64>,
-    longest_revisit: Option<Revisit>,
+    /// Re-observations after at least [`MIN_REVISIT_GAP_S`] out of sight.
+    revisits: Vec<Revisit>,
 }
+
+/// Shortest time out of sight that counts as a revisit, s.
+pub const MIN_REVISIT_GAP_S: f64 = 1.0;
 
 impl Track {
     fn new(
@@ -193,7 +198,7 @@ impl Track {
             filter,
             steps: Vec::with_capacity(steps),
             last_seen_s: HashMap::new(),
-            longest_revisit: None,
+            revisits: Vec::new(),
         })
     }
 
@@ -251,19 +256,19 @@ impl Track {
         Ok(())
     }
 
-    /// Tracks when each map landmark was last detected, and the longest revisit.
+    /// Tracks when each map landmark was last detected, and the revisits.
     fn note_detections(&mut self, time_s: f64, report: &slam_node::ScanReport) {
         use slam_node::ObservationOutcome as O;
         for outcome in &report.outcomes {
             let (id, reobserved) = match *outcome {
                 O::Initialized { landmark_id } => (landmark_id, false),
                 O::Updated { landmark_id } | O::Ignored { landmark_id } => (landmark_id, true),
-                O::Rejected { .. } => continue,
+                _ => continue,
             };
             if let (true, Some(&last)) = (reobserved, self.last_seen_s.get(&id)) {
                 let unseen_s = time_s - last;
-                if self.longest_revisit.is_none_or(|r| unseen_s > r.unseen_s) {
-                    self.longest_revisit = Some(Revisit {
+                if unseen_s >= MIN_REVISIT_GAP_S {
+                    self.revisits.push(Revisit {
                         time_s,
                         map_id: id,
                         unseen_s,
@@ -274,7 +279,17 @@ impl Track {
         }
     }
 
+    /// See [`MethodRun::loop_closure`].
+    fn loop_closure(&self) -> Option<Revisit> {
+        let longest = self.revisits.iter().map(|r| r.unseen_s).fold(0.0, f64::max);
+        self.revisits
+            .iter()
+            .find(|r| r.unseen_s >= 0.5 * longest)
+            .copied()
+    }
+
     fn finish(self) -> MethodRun {
+        let loop_closure = self.loop_closure();
         let final_map = adapter::landmark_estimates(&self.filter)
             .into_iter()
             .map(|estimate| MappedLandmark {
@@ -287,7 +302,7 @@ impl Track {
             summary: self.evaluator.summary(),
             steps: self.steps,
             final_map,
-            longest_revisit: self.longest_revisit,
+            loop_closure,
         }
     }
 }

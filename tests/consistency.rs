@@ -1,0 +1,85 @@
+//! Filter consistency over Monte Carlo runs: with the filter noise equal to the
+//! simulation noise and known IDs, the run-averaged pose NEES must stay inside the
+//! two-sided 95 % χ² band for the number of runs on at least 90 % of the steps where it
+//! is defined (run i uses seed `seed + i`).
+
+use ekf_slam::monte_carlo::{self, MonteCarlo};
+use ekf_slam::runner::Method;
+use ekf_slam::scenario::Scenario;
+use slam_node::config::MotionModelKind;
+
+const RUNS: usize = 50;
+
+fn monte_carlo(s: &Scenario) -> MonteCarlo {
+    monte_carlo::run(s, s.seed, RUNS, monte_carlo::default_threads(RUNS), &|| {}).unwrap()
+}
+
+fn assert_consistent(mc: &MonteCarlo, min_fraction: f64) {
+    let (lo, hi) = mc.nees_band;
+    assert!(
+        (lo - 2.36).abs() < 0.005 && (hi - 3.72).abs() < 0.005,
+        "{lo} {hi}"
+    );
+    let s = mc.method(Method::EkfSlam);
+    let fraction = s.nees_in_band_fraction.unwrap();
+    eprintln!(
+        "{}: {:.1} % of {} steps in [{lo:.3}, {hi:.3}], mean NEES {:.3}",
+        mc.scenario,
+        100.0 * fraction,
+        s.nees_steps,
+        s.nees_mean.unwrap()
+    );
+    assert!(
+        s.nees_steps + 2 >= s.steps.len(),
+        "NEES undefined too often"
+    );
+    assert!(
+        fraction >= min_fraction,
+        "{}: only {:.1} % of the steps inside the band",
+        mc.scenario,
+        100.0 * fraction
+    );
+}
+
+#[test]
+fn lab_yard_is_consistent() {
+    let s = Scenario::load_arg("lab_yard").unwrap();
+    assert_eq!(
+        s.filter.motion_noise_std.v_mps,
+        s.simulation.odometry_noise_std.v_mps
+    );
+    assert_consistent(&monte_carlo(&s), 0.9);
+}
+
+/// The course scenario as shipped: the course's velocity model `x += v·dt·cosθ` against
+/// the simulator's exact arcs. It fails (35 % of the steps in the band, mean NEES 4.1):
+/// the Euler step has a deterministic sideways error `v·dt·ω·dt/2` (0.5 mm per 0.1 s
+/// step) that the process noise does not contain — see the two tests below and
+/// docs/experiments.md. Kept to show the requirement; reported, not loosened.
+#[test]
+#[ignore = "known failure: velocity-model discretisation error against exact-arc truth (see doc comment)"]
+fn course_consistent_with_the_velocity_model() {
+    let s = Scenario::load_arg("course_consistent").unwrap();
+    assert_consistent(&monte_carlo(&s), 0.9);
+}
+
+/// The same course run with the lab's midpoint odometry model, which follows an arc to
+/// second order: the filter itself is consistent with P₀ = 0.
+#[test]
+fn course_consistent_with_the_midpoint_model() {
+    let mut s = Scenario::load_arg("course_consistent").unwrap();
+    assert_eq!(s.filter.initial_pose_std.x_m, 0.0);
+    s.filter.motion_model = MotionModelKind::Odometry;
+    assert_consistent(&monte_carlo(&s), 0.9);
+}
+
+/// The velocity model with a 5× shorter step (the discretisation error per unit time
+/// shrinks ×5) is consistent too: the failure above is the model's, not the update's.
+#[test]
+fn course_consistent_velocity_model_with_a_short_step() {
+    let mut s = Scenario::load_arg("course_consistent").unwrap();
+    assert_eq!(s.filter.motion_model, MotionModelKind::Velocity);
+    s.simulation.dt_s = 0.02;
+    s.simulation.sensor.period_s = 0.1;
+    assert_consistent(&monte_carlo(&s), 0.9);
+}
