@@ -58,7 +58,7 @@ unshare -n bash -c '
   export ROS_DOMAIN_ID=${INTEROP_DOMAIN_BASE:-120}
   export PYTHONDONTWRITEBYTECODE=1
   exec timeout -k 10 "$INTEROP_SUITE_TIMEOUT_S" "$0/.interop/venv/bin/python" -m pytest \
-    -p no:cacheprovider -W ignore::DeprecationWarning -rfEs "$0/tests/interop" "${@}"
+    -p no:cacheprovider -W ignore::DeprecationWarning -rfEsxX "$0/tests/interop" "${@}"
 ' "$REPO" "$@"
 RC=$?
 set -e

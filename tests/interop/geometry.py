@@ -58,9 +58,9 @@ def yaw_of(q):
 
 
 def tilt_of(q):
-    """Angle between the rotated z axis and z: 0 for a pure yaw rotation."""
-    zx, zy, zz = quat_rotate(q, (0.0, 0.0, 1.0))
-    return math.acos(max(-1.0, min(1.0, zz)))
+    """Rotation angle away from a pure yaw: 0 for q = (0, 0, z, w) (numerically exact)."""
+    n = quat_norm(q)
+    return 2.0 * math.asin(min(1.0, math.hypot(q[0], q[1]) / n)) if n > 0 else math.pi
 
 
 class Transform:

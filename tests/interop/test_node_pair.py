@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import (CONFIG_DIR, Launcher, RosPeer, new_domain, qos_clock, qos_latched,
-                      qos_reliable, wait_until)
+from conftest import (CONFIG_DIR, Launcher, RosPeer, known_issue, new_domain, qos_clock,
+                      qos_latched, qos_reliable, wait_until)
 from cyclone_peer import CyclonePeer
 from cyclone_types import PoseWithCovarianceStamped as CycPose
 from geometry import (POSE_XY_YAW, POSE_Z_ROLL_PITCH, Transform, asymmetry, is_psd,
@@ -94,7 +94,9 @@ class PairRun:
         slam_params = dict(self.scenario["filter"])
         slam_params["initial_pose"] = [ip["x_m"], ip["y_m"], ip["theta_rad"]]
         params_file = tmp_dir / "slam_lab_yard.yaml"
-        params_file.write_text(yaml.safe_dump({"slam_node": {"ros__parameters": slam_params}}))
+        # The node runs as /robot1/slam_node: a relative `slam_node:` key would not apply
+        # (rcl prefixes it with `/`), so use the fully qualified name, as a launch file would.
+        params_file.write_text(yaml.safe_dump({f"{NS}/slam_node": {"ros__parameters": slam_params}}))
         remap = ["-r", f"__ns:={NS}", "-r", "landmark_detections:=sensors/landmarks"]
         self.slam = self.launcher.start("slam_node", ros_args=[
             *remap, "--params-file", CONFIG_DIR / "slam_node.yaml", "--params-file", params_file,
@@ -108,8 +110,11 @@ class PairRun:
             *remap, "--params-file", CONFIG_DIR / "sim_node.yaml", "-p", f"scenario:={SCENARIO}",
             "-p", f"speed:={SPEED}", "-p", "min_subscribers:=2"])
         self.wait_pub(f"{NS}/odom")
-        # The run: every step's odometry, and a slam/pose at the final stamp.
-        wait_until(lambda: self._alive() and len(self.rec[f"{NS}/odom"]) >= self.steps + 1
+        # The run: every step's odometry, and a slam/pose at the final stamp. Half-way
+        # through, while every node is up, take a snapshot of the ROS graph.
+        self.graph = self.publishers = self.nodes = None
+        wait_until(lambda: self._alive() and self._snapshot()
+                   and len(self.rec[f"{NS}/odom"]) >= self.steps + 1
                    and any(stamp_ns(m.header.stamp) >= self.final_ns
                            for m in self.rec[f"{NS}/slam/pose"].msgs),
                    60 + self.steps * sim["dt_s"] / SPEED,
@@ -121,7 +126,42 @@ class PairRun:
                    and self._latest(f"{NS}/slam/path") >= self.final_ns, 15,
                    "slam/state, slam/path and evaluation at the final stamp", poll=0.1,
                    on_timeout=self.describe)
-        self.graph = self.peer.topic_types()
+        self.graph_after = self.peer.topic_types()
+
+    def _snapshot(self):
+        if self.graph is None and len(self.rec[f"{NS}/odom"]) >= self.steps // 2:
+            node = self.peer.node
+            self.graph = self.peer.topic_types()
+            self.publishers = {t: node.get_publishers_info_by_topic(t) for t in self.graph}
+            self.nodes = set(node.get_node_names_and_namespaces())
+            self.echo = self._echo_all()
+        return True
+
+    def _echo_all(self):
+        """Like `ros2 topic echo` on every advertised topic: the type from the graph, the
+        QoS chosen from the publishers' (reliable / transient local only if all offer it)."""
+        import importlib
+
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        echo = {}
+        for topic, types in self.graph.items():
+            infos = [i for i in self.publishers.get(topic, [])
+                     if i.node_name in ("sim_node", "slam_node", "evaluator")]
+            if not infos or len(types) != 1:
+                continue
+            pkg, _, name = types[0].split("/")
+            cls = getattr(importlib.import_module(f"{pkg}.msg"), name)
+            rel = (ReliabilityPolicy.RELIABLE
+                   if all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+                   else ReliabilityPolicy.BEST_EFFORT)
+            dur = (DurabilityPolicy.TRANSIENT_LOCAL
+                   if all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                          for i in infos)
+                   else DurabilityPolicy.VOLATILE)
+            echo[topic] = self.peer.record(cls, topic, QoSProfile(depth=10, reliability=rel,
+                                                                   durability=dur))
+        return echo
 
     def _alive(self):
         self.launcher.assert_alive()
@@ -173,16 +213,37 @@ def test_advertised_types_are_the_standard_ones(run):
     wrong = {}
     for topic, (ros_type, _) in T.items():
         types = graph.get(topic)
-        if types != [ros_type]:
+        if topic == "/clock":
+            if types is None or ros_type not in types:
+                wrong[topic] = types  # the extra type is test_clock_has_only_the_clock_type
+        elif types != [ros_type]:
             wrong[topic] = types
     assert not wrong, fail_with(run, f"topics without exactly their standard type: {wrong}\n"
                                      f"graph: {graph}")
     assert f"{NS}/landmark_detections" not in graph, "remap of landmark_detections ignored"
 
 
+def test_echo_every_advertised_topic(run):
+    """A subscriber built only from the graph (type name → class, QoS from the publishers),
+    as `ros2 topic echo` builds it, receives every output of our nodes."""
+    # /clock with its two types is test_clock_has_only_the_clock_type's business.
+    expected = {t for t in T if t != "/rosout"
+                and not (t == "/clock" and len(run.graph.get(t, [])) > 1)}
+    missing = sorted(t for t in expected if t not in run.echo)
+    silent = sorted(t for t in expected if t in run.echo and len(run.echo[t]) == 0)
+    assert not missing and not silent, fail_with(
+        run, f"not echoable (several types or no publisher): {missing}; echoed nothing: {silent}")
+
+
+@known_issue("ros2-client's spinner subscribes /clock as builtin_interfaces/msg/Time in every "
+             "node, so /clock has two types: `ros2 topic echo /clock` refuses it and rclpy/RustDDS "
+             "log 'Inconsistent topic update' errors")
+def test_clock_has_only_the_clock_type(run):
+    assert run.graph.get("/clock") == ["rosgraph_msgs/msg/Clock"], run.graph.get("/clock")
+
+
 def test_publishers_are_our_nodes(run):
     """The publishers of each output are the expected nodes, with the standard type."""
-    node = run.peer.node
     expect = {
         f"{NS}/odom": {"sim_node"}, DETECTIONS: {"sim_node"},
         f"{NS}/ground_truth/pose": {"sim_node"}, f"{NS}/ground_truth/landmarks": {"sim_node"},
@@ -193,18 +254,28 @@ def test_publishers_are_our_nodes(run):
     }
     problems = []
     for topic, names in expect.items():
-        infos = node.get_publishers_info_by_topic(topic)
+        infos = run.publishers.get(topic, [])
         got = {(i.node_name, i.node_namespace) for i in infos}
         if got != {(n, NS) for n in names}:
             problems.append(f"{topic}: publishers {sorted(got)}, expected {sorted(names)} in {NS}")
         for i in infos:
             if i.topic_type != T[topic][0]:
                 problems.append(f"{topic}: {i.node_name} publishes {i.topic_type}")
-    names = set(node.get_node_names_and_namespaces())
     for n in ("slam_node", "sim_node", "evaluator"):
-        if (n, NS) not in names:
-            problems.append(f"node {NS}/{n} not in the graph ({sorted(names)})")
+        if (n, NS) not in run.nodes:
+            problems.append(f"node {NS}/{n} not in the graph ({sorted(run.nodes)})")
     assert not problems, fail_with(run, "\n".join(problems))
+
+
+@known_issue("when the evaluator finishes (end of the run) its node leaves ros_discovery_info "
+             "but its DDS writer on /robot1/evaluation stays matched indefinitely: `ros2 topic "
+             "info -v` shows a publisher of node _NODE_NAME_UNKNOWN_ until sim_node exits")
+def test_no_ghost_publishers_after_the_evaluator_finishes(run):
+    node = run.peer.node
+    wait_until(lambda: all(i.node_name != "_NODE_NAME_UNKNOWN_"
+                           for t in run.graph_after
+                           for i in node.get_publishers_info_by_topic(t)), 10,
+               "no publisher without a node (the finished evaluator's writer)")
 
 
 # --------------------------------------------------------------------------- sim_node
@@ -362,7 +433,21 @@ def test_slam_pose_covariance_layout(run):
         grew |= p3[0, 0] > 0 and p3[1, 1] > 0 and p3[2, 2] > 0
     assert grew, "the x/y/θ variances never became positive (block not at rows 0, 1, 5?)"
     stamps = [stamp_ns(m.header.stamp) for m in msgs]
-    assert all(b > a for a, b in zip(stamps, stamps[1:])), "slam/pose stamps not increasing"
+    assert all(b >= a for a, b in zip(stamps, stamps[1:])), "slam/pose stamps went backwards"
+
+
+@known_issue("at every scan stamp slam_node publishes slam/pose and /tf map → odom twice with "
+             "the same stamp (after the prediction, then after the update): tf2 listeners "
+             "(RViz, tf2_ros.Buffer) log TF_REPEATED_DATA and drop the second, corrected "
+             "transform; pose consumers get two different estimates for one time")
+def test_one_estimate_per_stamp(run):
+    poses = [stamp_ns(m.header.stamp) for m in run.msgs(f"{NS}/slam/pose")]
+    mo = [stamp_ns(ts.header.stamp) for m in run.msgs("/tf") for ts in m.transforms
+          if (ts.header.frame_id, ts.child_frame_id) == ("map", "odom")]
+    dup_p = sorted({s / 1e9 for s in poses if poses.count(s) > 1})
+    dup_t = sorted({s / 1e9 for s in mo if mo.count(s) > 1})
+    assert not dup_p and not dup_t, (f"stamps published more than once: slam/pose {dup_p[:8]}…, "
+                                     f"map → odom {dup_t[:8]}…")
 
 
 def test_slam_pose_near_truth(run):
@@ -506,13 +591,18 @@ def test_evaluation(run):
     compared = 0
     for m in msgs:
         assert m.header.frame_id == "map"
-        vals = (m.position_error_m, m.heading_error_rad, m.map_rms_m, m.pose_nees)
-        assert all(math.isfinite(v) for v in vals[:2] + vals[3:]), vals
+        assert math.isfinite(m.position_error_m) and math.isfinite(m.heading_error_rad)
+        assert math.isfinite(m.map_rms_m) or m.landmarks_mapped == 0
+        s = stamp_ns(m.header.stamp)
+        if not math.isfinite(m.pose_nees):
+            # Undefined only while the pose covariance is singular (P0 = 0, first steps).
+            p3 = pose_cov_blocks(poses[s].pose.covariance)[1] if s in poses else None
+            assert p3 is not None and np.linalg.matrix_rank(p3, tol=1e-12) < 3, \
+                f"pose_nees {m.pose_nees} at {s / 1e9} s with a regular covariance"
         assert m.landmarks_total == len(run.truth_landmarks)
         assert m.landmarks_mapped <= m.landmarks_total
         assert m.wrong_associations == 0
         assert -math.pi < m.heading_error_rad <= math.pi
-        s = stamp_ns(m.header.stamp)
         if s in truth and s in poses:
             a, b = poses[s].pose.pose.position, truth[s].pose.position
             assert math.isclose(m.position_error_m, math.hypot(a.x - b.x, a.y - b.y),
@@ -536,32 +626,27 @@ def test_cyclone_peer_receives_slam_pose(run):
     """A plain Cyclone DDS reader on rt/robot1/slam/pose gets the same poses as rclpy."""
     wait_until(lambda: len(run.cyc_pose) > 0, 10, "Cyclone samples on rt/robot1/slam/pose",
                on_timeout=run.describe)
-    rclpy_by_stamp = run.by_stamp(f"{NS}/slam/pose")
+    def key(stamp, pose, cov):
+        p, q = pose.position, pose.orientation
+        return (stamp.sec, stamp.nanosec, p.x, p.y, p.z, q.x, q.y, q.z, q.w, tuple(cov))
+
+    rclpy_keys = {key(m.header.stamp, m.pose.pose, m.pose.covariance)
+                  for m in run.msgs(f"{NS}/slam/pose")}
     samples = run.cyc_pose.samples
-    assert len(samples) >= len(rclpy_by_stamp) // 2, \
-        f"Cyclone got {len(samples)} poses, rclpy {len(rclpy_by_stamp)}"
-    same = 0
-    for s in samples:
-        assert s.header.frame_id == "map"
-        k = s.header.stamp.sec * 1_000_000_000 + s.header.stamp.nanosec
-        r = rclpy_by_stamp.get(k)
-        if r is None:
-            continue
-        p, q = s.pose.pose, r.pose.pose
-        assert (p.position.x, p.position.y, p.position.z) == (q.position.x, q.position.y,
-                                                              q.position.z)
-        assert (p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w) == (
-            q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w)
-        assert list(s.pose.covariance) == list(r.pose.covariance)
-        same += 1
-    assert same >= len(samples) // 2
+    assert len(samples) >= len(rclpy_keys) // 2, \
+        f"Cyclone got {len(samples)} poses, rclpy {len(rclpy_keys)}"
+    assert all(s.header.frame_id == "map" for s in samples)
+    # Bit-identical to a pose rclpy received (same stamp, pose and all 36 covariance values).
+    same = sum(key(s.header.stamp, s.pose.pose, s.pose.covariance) in rclpy_keys for s in samples)
+    assert same >= len(samples) - 2, f"only {same} of {len(samples)} Cyclone samples equal rclpy's"
     assert any(s.header.stamp.sec * 1_000_000_000 + s.header.stamp.nanosec == run.final_ns
                for s in samples), "Cyclone did not get the final pose"
 
 
 # --------------------------------------------------------------------------- shutdown
 def test_sigint_ends_both_nodes_cleanly(run):
-    """SIGINT (Ctrl-C, launch) ends each node with status 0, and peers see it leave."""
+    """SIGINT (Ctrl-C, launch) ends each node with status 0, its nodes leave the ROS graph,
+    and a Cyclone DDS peer sees its endpoints go at once."""
     node = run.peer.node
     for proc, names in ((run.sim, ("sim_node", "evaluator")), (run.slam, ("slam_node",))):
         code = proc.stop(timeout=10)
@@ -569,3 +654,19 @@ def test_sigint_ends_both_nodes_cleanly(run):
         wait_until(lambda: not any((n, NS) in node.get_node_names_and_namespaces()
                                    for n in names), 15,
                    f"{names} to leave the ROS graph after SIGINT")
+    wait_until(lambda: run.cyclone.matched_publications(run.cyc_pose) == 0, 10,
+               "Cyclone to see slam_node's slam/pose writer leave")
+
+
+@known_issue("rclpy (Fast DDS) keeps the DDS endpoints of an exited node for ~50 s (until the "
+             "participant lease expires): Fast DDS ignores the participant/endpoint disposes "
+             "RustDDS sends at shutdown (Cyclone DDS honours them at once), so `ros2 topic "
+             "info` lists ghost publishers/subscribers and reliable writers keep serving them")
+def test_fastdds_sees_the_endpoints_of_exited_nodes_leave(run):
+    node = run.peer.node
+    for p in (run.sim, run.slam):
+        p.stop(timeout=10)
+    wait_until(lambda: node.count_publishers(f"{NS}/odom") == 0
+               and node.count_publishers(f"{NS}/slam/pose") == 0
+               and node.count_subscribers(f"{NS}/odom") <= 1, 10,   # ≤ 1: our own recorder
+               "Fast DDS to drop the exited nodes' publishers")
