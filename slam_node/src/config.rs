@@ -219,7 +219,7 @@ impl FilterConfig {
             && self.association != AssociationMode::Known
         {
             return Err(format!(
-                "filter.measurement: bearing_only needs filter.association: known, got {:?}",
+                "filter.association must be `known` with measurement `bearing_only`, got {:?}",
                 self.association
             ));
         }

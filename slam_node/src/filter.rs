@@ -200,6 +200,8 @@ pub struct EkfSlam {
     pub(crate) slots: Vec<Slot>,
     pub(crate) by_id: HashMap<u32, usize>,
     next_id: u32,
+    /// Bearing-only bookkeeping between scans.
+    pub(crate) bearing_only: crate::bearing_only::BearingOnlyState,
     /// Gates, spatial index and counters of data association.
     pub(crate) association: ScanAssociationState,
     /// Tentative landmarks.
@@ -237,6 +239,7 @@ impl EkfSlam {
             slots: Vec::new(),
             by_id: HashMap::new(),
             next_id: 0,
+            bearing_only: Default::default(),
             association: ScanAssociationState::new(config),
             map_manager: crate::map_management::MapManager::new(config),
         })

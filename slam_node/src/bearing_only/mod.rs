@@ -32,7 +32,7 @@ pub use params::{BearingOnlyConfig, BearingOnlyMethod};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BearingOnlyError {
     /// A parameter of the `bearing_only` section is unusable.
-    #[error("filter.bearing_only.{key}: {reason}")]
+    #[error("filter.bearing_only.{key} {reason}")]
     InvalidParameter {
         /// Key inside the `bearing_only` section.
         key: String,
@@ -68,6 +68,14 @@ impl FeatureKind {
     pub(crate) fn is_point(&self) -> bool {
         matches!(self, FeatureKind::Point)
     }
+}
+
+/// What the bearing-only update keeps between scans.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct BearingOnlyState {
+    /// Robot pose estimate after the previous scan update, for the negative information
+    /// of the scan before a first sighting.
+    pub previous_scan_pose: Option<[f64; 3]>,
 }
 
 /// Bookkeeping of one hypothesis.

@@ -41,6 +41,12 @@
 //!   `detection_probability`) defaults to a 360° sensor with unlimited range, for which
 //!   `v_j = 1` and the terms cancel in the normalization.
 //!
+//! - **birth**: a first sighting means the ID was *not* detected in the previous scan, so
+//!   each new hypothesis that would confidently have been visible from the robot pose of
+//!   that scan (`v_j > 0.95`, with its initial covariance and the current robot
+//!   covariance) starts with its weight multiplied by `1 − P_D v_j`. A landmark that
+//!   appears at the range limit thus favours the far hypotheses at once.
+//!
 //! Negative information is only available when the caller also passes scans that do not
 //! contain the ID (empty scans included).
 //!
@@ -500,15 +506,15 @@ impl EkfSlam {
                 s.observations += 1;
             }
         }
-        self.prune_hypotheses(cfg.prune_tau);
-        if cfg.method == BearingOnlyMethod::InverseDepth {
-            self.convert_linear_inverse_depth(cfg.linearity_threshold, &mount);
-        }
-
         for (i, id) in new_ids {
             self.initialize_bearing_only(id, observations[i].bearing_rad, sigma_b, &mount);
             outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: id });
         }
+        self.prune_hypotheses(cfg.prune_tau);
+        if cfg.method == BearingOnlyMethod::InverseDepth {
+            self.convert_linear_inverse_depth(cfg.linearity_threshold, &mount);
+        }
+        self.bearing_only.previous_scan_pose = Some(self.pose());
         Ok(ScanReport {
             outcomes: outcomes
                 .into_iter()
@@ -697,6 +703,54 @@ impl EkfSlam {
                 &DMatrix::from_row_slice(2, 3, inv.g_robot.transpose().as_slice()),
                 &DMatrix::from_row_slice(2, 2, m.transpose().as_slice()),
             );
+        }
+        if let Some(previous) = self.bearing_only.previous_scan_pose {
+            self.apply_birth_evidence(id, series.len(), previous, mount);
+        }
+    }
+
+    /// The ID was not detected at the previous scan (pose `previous`): every hypothesis of
+    /// the `n` just added that would confidently have been visible from there is
+    /// multiplied by `1 − P_D v_j` (see the module documentation).
+    fn apply_birth_evidence(&mut self, id: u32, n: usize, previous: [f64; 3], mount: &SensorMount) {
+        let cfg = *self.bo_config();
+        if n < 2 || cfg.detection_probability == 0.0 {
+            return;
+        }
+        let first = self.slots.len() - n;
+        let pose = Vector3::from(previous);
+        let mut lw = Vec::with_capacity(n);
+        for k in first..self.slots.len() {
+            debug_assert_eq!(self.slots[k].id, id);
+            let o = self.slots[k].offset;
+            let l = Vector2::new(self.mean[o], self.mean[o + 1]);
+            let mut ll = log_weight(&self.slots[k]);
+            if let Some(pred) = predict(&pose, &l, mount) {
+                let p5 = self.cov.gather_block(&[0, 1, 2, o, o + 1]);
+                let mut h = DMatrix::zeros(2, 5);
+                h.view_mut((0, 0), (2, 3)).copy_from(&pred.h_robot);
+                h.view_mut((0, 3), (2, 2)).copy_from(&pred.h_landmark);
+                let sigma = &h * p5 * h.transpose();
+                let v = visibility_probability(
+                    &cfg,
+                    pred.range_m,
+                    sigma[(0, 0)].max(0.0).sqrt(),
+                    pred.bearing_rad,
+                    sigma[(1, 1)].max(0.0).sqrt(),
+                );
+                if v > CONFIDENTLY_VISIBLE {
+                    ll += (1.0 - cfg.detection_probability * v)
+                        .max(LIKELIHOOD_FLOOR)
+                        .ln();
+                }
+            }
+            lw.push(ll);
+        }
+        let lse = log_sum_exp(&lw);
+        for (k, w) in (first..self.slots.len()).zip(lw) {
+            if let FeatureKind::Hypothesis(h) = &mut self.slots[k].kind {
+                h.log_weight = w - lse;
+            }
         }
     }
 

@@ -556,3 +556,39 @@ fn normal_cdf_matches_reference_values() {
     assert_eq!(interval_probability(1.0, 0.0, 0.0, 2.0), 1.0);
     assert_eq!(interval_probability(3.0, 0.0, 0.0, 2.0), 0.0);
 }
+
+#[test]
+fn a_landmark_missing_from_the_previous_scan_is_not_near() {
+    let mut cfg = config(BearingOnlyMethod::Simplified);
+    cfg.bearing_only.max_range_m = Some(3.0);
+    cfg.bearing_only.detection_probability = 1.0;
+    // Without a previous scan: the whole series.
+    let mut f = EkfSlam::new(&cfg, [0.0; 3]).unwrap();
+    f.update(&[sighting([0.0; 3], [2.9, 0.0], 0)]).unwrap();
+    assert_eq!(f.hypothesis_count(), 3);
+    // After an empty scan from nearly the same pose, hypothesis 0 (1.43 ± 0.43 m) would
+    // have been seen for sure: it is gone at birth; 1 and 2 were not confidently visible.
+    let mut f = EkfSlam::new(&cfg, [0.0; 3]).unwrap();
+    f.update(&[]).unwrap();
+    f.predict(&MotionInput::Velocity {
+        v_mps: 1.0,
+        omega_radps: 0.0,
+        dt_s: 0.1,
+    })
+    .unwrap();
+    let r = f
+        .update(&[sighting([0.1, 0.0, 0.0], [3.0, 0.0], 0)])
+        .unwrap();
+    assert_eq!(
+        r.outcomes,
+        vec![ObservationOutcome::Initialized { landmark_id: 0 }]
+    );
+    let w = group_weights(&f, 0);
+    assert_eq!(
+        w.iter().map(|x| x.0).collect::<Vec<_>>(),
+        vec![1, 2],
+        "{w:?}"
+    );
+    assert!((w.iter().map(|x| x.1).sum::<f64>() - 1.0).abs() < 1e-12);
+    assert_consistent(&f);
+}
