@@ -134,6 +134,9 @@ pub fn chi2_even_quantile(k: usize, p: f64) -> f64 {
     x
 }
 
+/// Joint gates tabulated when the gates are built (hypotheses of up to this many pairings).
+const PRECOMPUTED_JOINT_GATES: usize = 32;
+
 /// The gate thresholds in force, resolved from the configuration (see the module table).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gates {
@@ -158,7 +161,7 @@ impl Gates {
         let innovation = config
             .innovation_gate_probability
             .map(|p| chi2_even_quantile(1, p));
-        Self {
+        let mut g = Self {
             mahalanobis_threshold: m,
             associate: innovation.map_or(m, |g| g.min(m)),
             new_landmark: config.new_landmark_threshold.unwrap_or(m),
@@ -166,7 +169,10 @@ impl Gates {
             // 1 − e^{−γ/2}, computed as −expm1(−γ/2) for precision near 1.
             joint_probability: -(-0.5 * m).exp_m1(),
             joint: Vec::new(),
-        }
+        };
+        // Quantiles cost microseconds each: tabulate the usual hypothesis sizes once.
+        g.joint(PRECOMPUTED_JOINT_GATES);
+        g
     }
 
     /// Largest `d²` that can matter for a decision: beyond it a landmark is neither a

@@ -101,6 +101,9 @@ struct Search<'a, C: PairCovariance, G: FnMut(usize) -> f64> {
     l: Vec<f64>,
     /// `w = L⁻¹ ν_H`.
     w: Vec<f64>,
+    /// Scratch: the two columns of `B = L⁻¹ c`.
+    b0: Vec<f64>,
+    b1: Vec<f64>,
     dim: usize,
     /// Pairings of the current hypothesis, in depth order.
     current: Vec<usize>,
@@ -117,12 +120,22 @@ impl<C: PairCovariance, G: FnMut(usize) -> f64> Search<'_, C, G> {
     /// leaves the new rows of `L` and `w` in place when jointly compatible.
     fn extend(&mut self, p: usize, d2: f64) -> Option<f64> {
         self.joint_tests += 1;
+        let n = 2 * self.current.len();
+        let mut b0 = std::mem::take(&mut self.b0);
+        let mut b1 = std::mem::take(&mut self.b1);
+        b0.resize(n, 0.0);
+        b1.resize(n, 0.0);
+        let result = self.extend_with(p, d2, &mut b0, &mut b1);
+        self.b0 = b0;
+        self.b1 = b1;
+        result
+    }
+
+    fn extend_with(&mut self, p: usize, d2: f64, b0: &mut [f64], b1: &mut [f64]) -> Option<f64> {
         let k = self.current.len();
         let n = 2 * k;
         let dim = self.dim;
         // c = C_{H,p}: 2k × 2, stored as two columns.
-        let mut b0 = vec![0.0; n];
-        let mut b1 = vec![0.0; n];
         for (t, &q) in self.current.iter().enumerate() {
             let c = self.cov.block(q, p);
             b0[2 * t] = c[(0, 0)];
@@ -145,9 +158,9 @@ impl<C: PairCovariance, G: FnMut(usize) -> f64> Search<'_, C, G> {
         // M = C_pp − BᵀB, Cholesky by hand.
         let spp = self.cov.block(p, p);
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let m00 = spp[(0, 0)] - dot(&b0, &b0);
-        let m01 = 0.5 * (spp[(0, 1)] + spp[(1, 0)]) - dot(&b0, &b1);
-        let m11 = spp[(1, 1)] - dot(&b1, &b1);
+        let m00 = spp[(0, 0)] - dot(b0, b0);
+        let m01 = 0.5 * (spp[(0, 1)] + spp[(1, 0)]) - dot(b0, b1);
+        let m11 = spp[(1, 1)] - dot(b1, b1);
         if m00.is_nan() || m00 <= 0.0 {
             return None;
         }
@@ -161,8 +174,8 @@ impl<C: PairCovariance, G: FnMut(usize) -> f64> Search<'_, C, G> {
         // w₂ = L₂₂⁻¹ (ν_p − Bᵀ w)
         let w = &self.w[..n];
         let nu = self.pairs[p].nu;
-        let e0 = nu[0] - dot(&b0, w);
-        let e1 = nu[1] - dot(&b1, w);
+        let e0 = nu[0] - dot(b0, w);
+        let e1 = nu[1] - dot(b1, w);
         let w0 = e0 / l00;
         let w1 = (e1 - l10 * w0) / l11;
         let d2_new = d2 + w0 * w0 + w1 * w1;
@@ -172,9 +185,9 @@ impl<C: PairCovariance, G: FnMut(usize) -> f64> Search<'_, C, G> {
         }
         // Rows 2k and 2k+1 of L: [Bᵀ, L₂₂].
         let (r0, r1) = (n * dim, (n + 1) * dim);
-        self.l[r0..r0 + n].copy_from_slice(&b0);
+        self.l[r0..r0 + n].copy_from_slice(b0);
         self.l[r0 + n] = l00;
-        self.l[r1..r1 + n].copy_from_slice(&b1);
+        self.l[r1..r1 + n].copy_from_slice(b1);
         self.l[r1 + n] = l10;
         self.l[r1 + n + 1] = l11;
         self.w[n] = w0;
@@ -266,6 +279,8 @@ pub fn jcbb<C: PairCovariance>(
         },
         l: vec![0.0; dim * dim],
         w: vec![0.0; dim],
+        b0: Vec::with_capacity(dim),
+        b1: Vec::with_capacity(dim),
         dim,
         current: Vec::with_capacity(depth),
         used: vec![false; n_landmarks],

@@ -5,7 +5,8 @@
 //! * [`gating`] — χ² gates (association, "create new", innovation, joint) and the
 //!   per-landmark predicted measurement;
 //! * [`spatial_index`] — a grid on the landmark means with a provably conservative query
-//!   radius, so a detection is only tested against the landmarks that could pass its gate.
+//!   radius, so a detection is only tested against the landmarks that could pass its gate;
+//! * [`workload`] — the synthetic map and scan the association benchmark times.
 //!
 //! The filter's scan update calls into this module (see [`AssociationStats`] for what it
 //! counts): with known IDs every pairing passes the innovation gate or is rejected; with
@@ -19,6 +20,7 @@ mod scan;
 pub mod spatial_index;
 #[cfg(test)]
 mod tests;
+pub mod workload;
 
 pub use nearest_neighbour::{nearest_neighbour, Candidate, Decision};
 pub(crate) use scan::UnknownDecision;

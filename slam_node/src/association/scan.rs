@@ -16,15 +16,13 @@
 //! Known IDs: the ID names the landmark; with an innovation gate configured, a pairing
 //! with `d² > χ²₂(p_g)` is rejected ([`RejectReason::InnovationGate`]), never fused.
 
-use std::collections::HashMap;
-
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::gating::{measurement_noise, Gates, LandmarkPrediction};
 use super::jcbb::{jcbb, JcbbOptions, PairCovariance, Pairing};
 use super::nearest_neighbour::{nearest_neighbour, Candidate, Decision};
-use super::spatial_index::{sqrt_max_eigenvalue, QueryBound, SpatialIndex};
+use super::spatial_index::{sqrt_max_eigenvalue, IntMap, QueryBound, SpatialIndex};
 use super::SPATIAL_INDEX_CELL_M;
 use crate::config::{AssociationMode, FilterConfig};
 use crate::covariance::JointCovariance;
@@ -173,6 +171,24 @@ impl<'a> Context<'a> {
     }
 }
 
+/// The scalar gates of a scan (copied out so the joint table can be borrowed mutably).
+#[derive(Debug, Clone, Copy)]
+struct GateValues {
+    mahalanobis_threshold: f64,
+    associate: f64,
+    new_landmark: f64,
+}
+
+impl GateValues {
+    fn of(g: &Gates) -> Self {
+        Self {
+            mahalanobis_threshold: g.mahalanobis_threshold,
+            associate: g.associate,
+            new_landmark: g.new_landmark,
+        }
+    }
+}
+
 /// One scored detection–landmark pair; `local` indexes the scan's predictions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Scored {
@@ -196,7 +212,7 @@ fn score(
     candidates: &[Vec<usize>],
     stats: &mut AssociationStats,
 ) -> Scoring {
-    let mut local: HashMap<usize, Option<usize>> = HashMap::new();
+    let mut local: IntMap<usize, Option<usize>> = IntMap::default();
     let mut preds = Vec::new();
     let mut scored = Vec::new();
     for (i, cands) in candidates.iter().enumerate() {
@@ -233,7 +249,7 @@ struct MapPairs<'a> {
     pairs: &'a [Pairing],
     cov: &'a JointCovariance,
     p_rr: Matrix3<f64>,
-    cross: HashMap<(usize, usize), Matrix2<f64>>,
+    cross: IntMap<(usize, usize), Matrix2<f64>>,
 }
 
 impl PairCovariance for MapPairs<'_> {
@@ -462,7 +478,7 @@ impl EkfSlam {
             self.all_candidates(observations, outcomes)
         };
         let Scoring { preds, scored } = self.score_candidates(observations, &candidates, sensor);
-        let gates = self.association.gates.clone();
+        let gates = GateValues::of(&self.association.gates);
         let mut min_d2 = vec![f64::INFINITY; n];
         for s in &scored {
             min_d2[s.obs] = min_d2[s.obs].min(s.d2);
@@ -486,9 +502,9 @@ impl EkfSlam {
                     pairs: &pairs,
                     cov: &self.cov,
                     p_rr: Matrix3::from_fn(|i, j| self.cov.get(i, j)),
-                    cross: HashMap::new(),
+                    cross: IntMap::default(),
                 };
-                let mut joint_gates = gates.clone();
+                let joint_gates = &mut self.association.gates;
                 let res = jcbb(
                     n,
                     &pairs,

@@ -37,6 +37,7 @@
 //! `slack` to the radius, so the index is always conservative.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use nalgebra::Vector2;
 
@@ -48,6 +49,44 @@ const SIGMA_MARGIN: f64 = 1.0 + 1e-6;
 
 /// Cell coordinates.
 type Cell = (i64, i64);
+
+/// A multiply–rotate hash for small integer keys (cells, slot numbers). SipHash, the
+/// standard default, resists adversarial keys, which grid coordinates are not, and costs
+/// several times more per lookup; a query visits tens of cells.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IntHasher(u64);
+
+impl Hasher for IntHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        // h ← (rotl(h, 5) ⊕ x) · K, K odd with well-mixed bits (2⁶⁴/φ).
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+
+    fn write_i64(&mut self, x: i64) {
+        self.write_u64(x as u64);
+    }
+
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(u64::from(x));
+    }
+}
+
+/// `HashMap` with [`IntHasher`].
+pub type IntMap<K, V> = HashMap<K, V, BuildHasherDefault<IntHasher>>;
 
 /// What the index knows about one landmark.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,7 +105,7 @@ struct Entry {
 pub struct SpatialIndex {
     cell_m: f64,
     slack_m: f64,
-    cells: HashMap<Cell, Vec<Entry>>,
+    cells: IntMap<Cell, Vec<Entry>>,
     entries: Vec<Entry>,
     max_sigma_m: f64,
     /// Landmarks re-filed because they drifted (diagnostics).
@@ -123,7 +162,7 @@ impl SpatialIndex {
         Self {
             cell_m,
             slack_m: 0.25 * cell_m,
-            cells: HashMap::new(),
+            cells: IntMap::default(),
             entries: Vec::new(),
             max_sigma_m: 0.0,
             refiled: 0,
