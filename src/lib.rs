@@ -11,6 +11,7 @@
 //! * [`plot`] — SVG figures (map with 95 % ellipses, errors with ±3σ, NEES with band);
 //! * [`experiments`] — the handout's Questions 1–3 and their markdown report;
 //! * [`bench`] — timings of prediction, scan update and the reference pass.
+//! * [`demo`] — `ekf-slam demo`: the ROS 2 nodes in one process over DDS;
 //!
 //! ```no_run
 //! use ekf_slam::{monte_carlo, report::RunReport, scenario::Scenario};
@@ -21,6 +22,7 @@
 #![warn(missing_docs)]
 
 pub mod adapter;
+pub mod demo;
 pub mod bench;
 pub mod experiments;
 pub mod monte_carlo;

@@ -22,6 +22,8 @@ enum Command {
     Experiments(cli::ExperimentsArgs),
     /// Time one prediction, one scan update and the reference pass against map size.
     Bench(cli::BenchArgs),
+    /// Run the simulator, EKF-SLAM and the baseline as ROS 2 nodes over DDS (loopback).
+    Demo(ekf_slam::demo::DemoArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -29,5 +31,6 @@ fn main() -> anyhow::Result<()> {
         Command::Run(args) => cli::run(args),
         Command::Experiments(args) => cli::experiments(args),
         Command::Bench(args) => cli::bench(args),
+        Command::Demo(args) => ekf_slam::demo::main(args),
     }
 }

@@ -31,7 +31,7 @@ pub fn method_run(method: Method, outcome: &EvaluatorOutcome) -> MethodRun {
             })
             .collect(),
         // Needs the filter's per-detection outcomes, which are not on the wire.
-        longest_revisit: None,
+        loop_closure: None,
     }
 }
 
@@ -90,29 +90,16 @@ fn single_run_stats(
         .iter()
         .filter(|&&v| v >= band.0 && v <= band.1)
         .count();
-    let last = run.steps.last().map(|s| s.metrics);
     MethodStats {
         method: run.method,
         landmarks_total,
         nees_mean: (!defined.is_empty())
             .then(|| defined.iter().sum::<f64>() / defined.len() as f64),
-        nees_in_band_fraction: (!defined.is_empty()).then(|| inside as f64 / defined.len() as f64),
+        nees_in_band_fraction: (!defined.is_empty())
+            .then(|| inside as f64 / defined.len() as f64),
         nees_steps: defined.len(),
-        finals: vec![FinalMetrics {
-            seed,
-            position_error_m: last.map_or(0.0, |r| r.position_error_m),
-            heading_error_abs_deg: last.map_or(0.0, |r| r.heading_error_deg.abs()),
-            map_rms_m: last.and_then(|r| r.map_rms_m),
-            map_size: last.map_or(0, |r| r.map_size),
-            landmarks_initialized: last.map_or(0, |r| r.landmarks_initialized),
-            spurious_landmarks: last.map_or(0, |r| r.spurious_landmarks),
-            wrong_associations: run.summary.wrong_associations,
-            max_position_error_m: run.summary.max_position_error_m,
-            missed_associations: run.summary.missed_associations,
-            association_precision: run.summary.association_precision,
-            association_recall: run.summary.association_recall,
-        }],
-        first_run_revisit: run.longest_revisit,
+        finals: vec![FinalMetrics::of(run, seed)],
+        first_run_closure: run.loop_closure,
         steps,
     }
 }

@@ -43,6 +43,12 @@
 //!   so fused associations are not scored: wrong associations are not counted over DDS in
 //!   this mode (the offline runner counts them).
 //!
+//! A landmark that disappears from the state with a scan (map management removed it) is
+//! forgotten by the evaluator after that scan is scored, as the offline runner does.
+//! `SlamState` does not say which landmarks are still tentative, so with map management's
+//! confirmation (`confirm_count > 1`) the evaluated map also holds tentative landmarks,
+//! which the offline runner leaves out.
+//!
 //! The filter's NIS is not in `SlamState` either, so the rows have `nis: None`.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -148,7 +154,9 @@ pub struct Anomalies {
     pub inexact_headings: u64,
     /// Messages that matched no step (stamp off the grid, t = 0, beyond the run, bad content).
     pub ignored: u64,
-    /// Messages for steps already finalized.
+    /// Messages for steps already finalized: normal for the pose that follows a scan's
+    /// update (the scan's state already finalized the step) and for the final re-publication
+    /// at shutdown; not an error.
     pub late: u64,
 }
 
@@ -430,6 +438,16 @@ impl StepAssembler {
             .evaluator
             .evaluate(&step.truth, &snapshot)
             .expect("inferred records index the scan's detections");
+        if step.scan.is_some() {
+            // Landmarks the filter removed with this scan (map management) leave the
+            // matching once the scan has been scored, as in the offline runner.
+            let kept: HashSet<u32> = estimate.landmarks.iter().map(|l| l.map_id).collect();
+            for l in &self.last.landmarks {
+                if !kept.contains(&l.map_id) {
+                    self.evaluator.forget_landmark(l.map_id);
+                }
+            }
+        }
         let out = EvaluatedStep {
             k,
             true_pose: step.truth.pose,
@@ -889,8 +907,12 @@ pub async fn run_evaluator_node(
     if log_summary {
         rosout.info(&summary_line(&outcome));
     }
-    if anomalies != Anomalies::default() {
-        rosout.warn(&format!("{}: {anomalies:?}", outcome.label));
+    if anomalies.held + anomalies.inexact_headings + anomalies.ignored > 0 {
+        rosout.warn(&format!(
+            "{}: {} step(s) without their own estimate, {} heading(s) not exactly recovered, \
+             {} message(s) ignored",
+            outcome.label, anomalies.held, anomalies.inexact_headings, anomalies.ignored
+        ));
     }
     // Give reliable readers of `evaluation` a moment for the last samples.
     tokio::time::sleep(Duration::from_millis(100)).await;

@@ -1,0 +1,169 @@
+//! End to end over DDS: the simulator node, EKF-SLAM, the odometry-only baseline and their
+//! evaluators in one process (`ekf_slam::demo::run_demo`) give exactly the numbers of the
+//! offline runner on the same scenario and seed.
+//!
+//! These tests open sockets, so they only run with `EKF_SLAM_NETNS=1` inside a private
+//! network namespace (otherwise they print a note and pass):
+//!
+//! ```text
+//! cargo test --test e2e_dds_offline --no-run
+//! unshare -n bash -c 'ip link set lo up; EKF_SLAM_NETNS=1 cargo test --test e2e_dds_offline'
+//! ```
+//!
+//! Every test has its own DDS domain (171–174) and loopback-only participants, so they run
+//! in parallel without cross-talk.
+
+use ekf_slam::demo::{run_demo, DemoConfig, DemoOutcome};
+use ekf_slam::monte_carlo;
+use ekf_slam::report::RunReport;
+use ekf_slam::runner::{Method, RunResult};
+use ekf_slam::scenario::Scenario;
+use sim_node::node::eval::EstimateSource;
+
+fn dds_allowed(test: &str) -> bool {
+    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
+        eprintln!(
+            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
+        );
+        return false;
+    }
+    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
+    let interfaces: Vec<&str> = dev
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next())
+        .map(str::trim)
+        .collect();
+    assert!(
+        interfaces.iter().all(|i| *i == "lo"),
+        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
+         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
+    );
+    true
+}
+
+fn offline(scenario: &str, seed: u64) -> (RunReport, RunResult) {
+    let s = Scenario::load_arg(scenario).unwrap();
+    let mc = monte_carlo::run(&s, seed, 1, 1, &|| {}).unwrap();
+    (RunReport::from_monte_carlo(&mc), mc.first_run)
+}
+
+async fn demo(cfg: DemoConfig) -> DemoOutcome {
+    run_demo(&cfg, |_| {}, std::future::pending())
+        .await
+        .unwrap_or_else(|e| panic!("demo of {} failed: {e}", cfg.scenario.name))
+}
+
+/// The report is identical as JSON text, and so is every step's row (except the NIS, which
+/// is not on the wire).
+fn assert_same(outcome: &DemoOutcome, offline: &(RunReport, RunResult)) {
+    let (report, run) = offline;
+    assert_eq!(outcome.report.to_json(), report.to_json(), "JSON report");
+    assert!(
+        outcome.exact(),
+        "every estimate arrived exactly: evaluators {:?} / {:?}, slam nodes {} / {}, sim {:?}",
+        outcome.evaluations[0].anomalies,
+        outcome.evaluations[1].anomalies,
+        outcome.slam_nodes[0].counters.summary_line(),
+        outcome.slam_nodes[1].counters.summary_line(),
+        outcome.sim
+    );
+    for m in Method::ALL {
+        let dds = outcome.monte_carlo.first_run.method(m);
+        let off = run.method(m);
+        assert_eq!(dds.steps.len(), off.steps.len(), "{m:?} steps");
+        for (a, b) in dds.steps.iter().zip(&off.steps) {
+            let mut b = *b;
+            b.metrics.nis = None;
+            b.metrics.nis_dof = None;
+            assert_eq!(*a, b, "{m:?} at t = {} s", b.metrics.time_s);
+        }
+        assert_eq!(dds.final_map, off.final_map, "{m:?} final map");
+        let mut summary = off.summary;
+        summary.mean_nis_per_dof = None;
+        summary.nis_samples = 0;
+        summary.nis_in_band_95 = None;
+        assert_eq!(dds.summary, summary, "{m:?} summary");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn lab_yard_over_dds_equals_the_offline_run() {
+    if !dds_allowed("lab_yard_over_dds_equals_the_offline_run") {
+        return;
+    }
+    let cfg = DemoConfig::new("lab_yard", 171).unwrap();
+    let outcome = demo(cfg).await;
+    assert_same(&outcome, &offline("lab_yard", 7));
+    assert_eq!(outcome.sim.steps, 128);
+    assert_eq!(outcome.sim.scans, 32);
+    // Scan steps come from slam/state, the others from slam/pose with the exact heading.
+    let slam = &outcome.evaluations[0];
+    for s in &slam.steps {
+        let want = if s.k % 4 == 0 {
+            EstimateSource::State
+        } else {
+            EstimateSource::Pose
+        };
+        assert_eq!(s.source, want, "step {}", s.k);
+    }
+    // Both filters saw every input once, in order.
+    for node in &outcome.slam_nodes {
+        assert_eq!(node.counters.odometry_accepted, 129, "{}", node.node);
+        assert_eq!(node.counters.detection_messages_applied, 32, "{}", node.node);
+        assert_eq!(node.counters.detections_applied, outcome.sim.detections);
+    }
+    // EKF-SLAM beats the baseline on the lab yard (issue 2's table).
+    let [slam, baseline] = [&outcome.report.methods[0], &outcome.report.methods[1]];
+    assert!(slam.position_error_m < baseline.position_error_m);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn course_default_over_dds_equals_the_offline_run() {
+    // dt = 0.1 s (not a power of two), velocity model, filter noise ≠ simulation noise.
+    if !dds_allowed("course_default_over_dds_equals_the_offline_run") {
+        return;
+    }
+    let cfg = DemoConfig::new("course_default", 172).unwrap();
+    let outcome = demo(cfg).await;
+    assert_same(&outcome, &offline("course_default", outcome.monte_carlo.base_seed));
+    assert_eq!(outcome.sim.steps, 800);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn paced_run_with_another_seed_equals_the_offline_run() {
+    // Wall-clock pacing (speed 16: the 32 s loop in 2 s) changes nothing but the timing.
+    if !dds_allowed("paced_run_with_another_seed_equals_the_offline_run") {
+        return;
+    }
+    let mut cfg = DemoConfig::new("lab_yard", 173).unwrap();
+    cfg.speed = 16.0;
+    cfg.seed = 11;
+    let outcome = demo(cfg).await;
+    assert!(
+        outcome.wall_time_s >= 1.9,
+        "paced: {} s for 32 simulated s at ×16",
+        outcome.wall_time_s
+    );
+    assert_same(&outcome, &offline("lab_yard", 11));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn remapped_topics_carry_the_same_run() {
+    // `-r` on the input topics of every node: the simulator publishes, and both slam nodes
+    // subscribe, under the new names; the result does not change.
+    if !dds_allowed("remapped_topics_carry_the_same_run") {
+        return;
+    }
+    let mut cfg = DemoConfig::new("lab_yard", 174).unwrap();
+    cfg.ros_args = ["-r", "odom:=wheel/odom", "-r", "landmark_detections:=/fiducials"]
+        .map(String::from)
+        .to_vec();
+    let outcome = demo(cfg).await;
+    assert_eq!(outcome.slam_nodes[0].topics.odom, "/wheel/odom");
+    assert_eq!(outcome.slam_nodes[0].topics.detections, "/fiducials");
+    assert_eq!(outcome.slam_nodes[1].topics.odom, "/wheel/odom");
+    assert_eq!(outcome.slam_nodes[1].topics.detections, "/fiducials");
+    assert_eq!(outcome.slam_nodes[1].topics.pose, "/baseline/slam/pose");
+    assert_same(&outcome, &offline("lab_yard", 7));
+}
