@@ -1,0 +1,461 @@
+//! DDS tests of the slam_node node run in-process, fed by a test publisher that stands in for
+//! another ROS 2 node. They open sockets, so they only run with `EKF_SLAM_NETNS=1` inside a
+//! private network namespace (otherwise they print a note and pass):
+//!
+//! ```text
+//! cargo test -p slam_node --test node_dds --no-run
+//! unshare -n bash -c 'ip link set lo up; EKF_SLAM_NETNS=1 cargo test -p slam_node --test node_dds'
+//! ```
+//!
+//! Each test uses its own DDS domain and loopback-only contexts.
+
+use std::time::Duration;
+
+use futures::StreamExt;
+use ros2_client::{NodeName, NodeOptions, Publisher};
+use tokio::sync::{oneshot, watch};
+
+use msgs::builtin_interfaces::Time;
+use msgs::ekf_slam_msgs::SlamState;
+use msgs::geometry_msgs::{Pose, PoseWithCovarianceStamped};
+use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
+use msgs::nav_msgs::Odometry;
+use msgs::runtime::{make_context, pubsub, qos, ContextSettings, RosArgs};
+use msgs::std_msgs::Header;
+use msgs::visualization_msgs::{Marker, MarkerArray};
+use slam_node::angle::wrap_angle;
+use slam_node::node::diagnostics::DropReason;
+use slam_node::node::{run_slam_node, SlamNodeOptions, SlamNodeSummary, SlamProgress};
+
+const WAIT: Duration = Duration::from_secs(30);
+const DT_NS: i64 = 100_000_000;
+const V: f64 = 1.0;
+const W: f64 = 0.2;
+const LANDMARKS: [(i32, f64, f64); 3] = [(1, 3.0, 1.0), (2, -1.0, 4.0), (3, 2.0, 5.0)];
+
+fn dds_allowed(test: &str) -> bool {
+    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
+        eprintln!(
+            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
+        );
+        return false;
+    }
+    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
+    let interfaces: Vec<&str> = dev
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next())
+        .map(str::trim)
+        .collect();
+    assert!(
+        interfaces.iter().all(|i| *i == "lo"),
+        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
+         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
+    );
+    true
+}
+
+/// True poses of the robot: the velocity model integrated exactly as the filter does.
+fn truth(steps: usize) -> Vec<[f64; 3]> {
+    let dt = DT_NS as f64 / 1e9;
+    let mut p: [f64; 3] = [0.0, 0.0, 0.0];
+    let mut out = vec![p];
+    for _ in 0..steps {
+        let (s, c) = p[2].sin_cos();
+        p = [
+            p[0] + V * dt * c,
+            p[1] + V * dt * s,
+            wrap_angle(p[2] + W * dt),
+        ];
+        out.push(p);
+    }
+    out
+}
+
+fn odometry(k: usize, pose: [f64; 3]) -> Odometry {
+    let mut o = Odometry {
+        header: Header::new(Time::from_nanos(k as i64 * DT_NS), "odom"),
+        child_frame_id: "base_link".into(),
+        ..Default::default()
+    };
+    o.pose.pose = Pose::from_xy_yaw(pose[0], pose[1], pose[2]);
+    o.twist.twist.linear.x = if k == 0 { 0.0 } else { V };
+    o.twist.twist.angular.z = if k == 0 { 0.0 } else { W };
+    o
+}
+
+fn detections(k: usize, pose: [f64; 3]) -> ObservationRangeBearing {
+    ObservationRangeBearing {
+        header: Header::new(Time::from_nanos(k as i64 * DT_NS), "base_link"),
+        sensor_std_range: 0.1,
+        sensor_std_yaw: 0.01,
+        max_sensor_distance: 100.0,
+        sensed_data: LANDMARKS
+            .iter()
+            .map(|&(id, x, y)| {
+                let (dx, dy) = (x - pose[0], y - pose[1]);
+                SingleRangeBearingObservation {
+                    range: dx.hypot(dy),
+                    yaw: wrap_angle(dy.atan2(dx) - pose[2]),
+                    pitch: 0.0,
+                    id,
+                }
+            })
+            .collect(),
+        ..Default::default()
+    }
+}
+
+fn test_node(
+    ctx: &ros2_client::Context,
+    name: &str,
+) -> (ros2_client::Node, tokio::task::JoinHandle<()>) {
+    let mut node = ctx
+        .new_node(
+            NodeName::new("/", name).unwrap(),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .unwrap();
+    let spinner = node.spinner().unwrap().spin();
+    let handle = tokio::spawn(async move {
+        let _ = spinner.await;
+    });
+    (node, handle)
+}
+
+struct Running {
+    progress: watch::Receiver<SlamProgress>,
+    stop: oneshot::Sender<()>,
+    task: tokio::task::JoinHandle<SlamNodeSummary>,
+}
+
+fn start_node(domain: u16, argv: &[&str]) -> Running {
+    let args = RosArgs::parse(argv.iter().copied()).unwrap();
+    let (tx, progress) = watch::channel(SlamProgress::default());
+    let (stop, stop_rx) = oneshot::channel::<()>();
+    let mut options = SlamNodeOptions::new(args).with_progress(tx);
+    options.enable_rosout = false;
+    let task = tokio::spawn(async move {
+        let context = make_context(&ContextSettings::localhost(domain)).unwrap();
+        let summary = run_slam_node(&context, options, async {
+            let _ = stop_rx.await;
+        })
+        .await
+        .expect("slam node failed");
+        drop(context);
+        summary
+    });
+    Running {
+        progress,
+        stop,
+        task,
+    }
+}
+
+async fn until(rx: &mut watch::Receiver<SlamProgress>, f: impl FnMut(&SlamProgress) -> bool) {
+    if tokio::time::timeout(WAIT, rx.wait_for(f)).await.is_err() {
+        panic!("timed out; progress: {:#?}", *rx.borrow());
+    }
+}
+
+async fn wait_subscriber<M: serde::Serialize>(
+    node: &ros2_client::Node,
+    p: &Publisher<M>,
+    topic: &str,
+) {
+    pubsub::wait_for_subscriber(node, p, topic, WAIT)
+        .await
+        .unwrap();
+}
+
+async fn next<M: 'static>(
+    stream: &mut (impl futures::Stream<Item = ros2_client::ReadResult<(M, ros2_client::MessageInfo)>>
+              + Unpin),
+) -> M {
+    tokio::time::timeout(WAIT, stream.next())
+        .await
+        .expect("no message in time")
+        .expect("stream ended")
+        .expect("read error")
+        .0
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn test_publisher_feeds_the_node_and_gets_the_map() {
+    if !dds_allowed("test_publisher_feeds_the_node_and_gets_the_map") {
+        return;
+    }
+    let domain = 151;
+    let mut running = start_node(
+        domain,
+        &[
+            "--ros-args",
+            "-p",
+            "odometry_source:=twist",
+            "-p",
+            "motion_model:=velocity",
+            "-p",
+            "map_publish_rate_hz:=0.0",
+            "-p",
+            "observation_noise_std.bearing_rad:=0.01",
+        ],
+    );
+    until(&mut running.progress, |p| p.ready).await;
+    let topics = running.progress.borrow().topics.clone();
+    assert_eq!(topics.pose, "/slam/pose");
+    assert_eq!(topics.odom, "/odom");
+
+    let ctx = make_context(&ContextSettings::localhost(domain)).unwrap();
+    let (mut feeder, feeder_spin) = test_node(&ctx, "feeder");
+    let args = RosArgs::default();
+    let (odom_pub, odom_topic) = pubsub::create_publisher::<Odometry>(
+        &mut feeder,
+        &args,
+        "odom",
+        &qos::sensor_reliable(1000),
+    )
+    .unwrap();
+    let (det_pub, det_topic) = pubsub::create_publisher::<ObservationRangeBearing>(
+        &mut feeder,
+        &args,
+        "landmark_detections",
+        &qos::sensor_reliable(100),
+    )
+    .unwrap();
+    let (pose_sub, pose_topic) = pubsub::create_subscription::<PoseWithCovarianceStamped>(
+        &mut feeder,
+        &args,
+        "slam/pose",
+        &qos::sensor_reliable(1000),
+    )
+    .unwrap();
+    wait_subscriber(&feeder, &odom_pub, &odom_topic).await;
+    wait_subscriber(&feeder, &det_pub, &det_topic).await;
+    pubsub::wait_for_publisher(&feeder, &pose_sub, &pose_topic, WAIT)
+        .await
+        .unwrap();
+
+    let steps = 40;
+    let poses = truth(steps);
+    let mut scans = 0;
+    for (k, pose) in poses.iter().enumerate() {
+        let scan = k > 0 && k % 5 == 0;
+        // Every other scan comes before its odometry: the node must hold it until the
+        // odometry arrives. The waits pin the cross-topic order, which DDS does not.
+        let early = scan && k % 10 == 0;
+        if !early {
+            odom_pub.async_publish(odometry(k, *pose)).await.unwrap();
+        }
+        if scan {
+            let odom_done = (k as i64 - i64::from(early)) * DT_NS;
+            until(&mut running.progress, |p| {
+                p.last_odometry_ns == Some(odom_done)
+            })
+            .await;
+            scans += 1;
+            det_pub.async_publish(detections(k, *pose)).await.unwrap();
+            let n = scans as u64;
+            until(&mut running.progress, |p| {
+                p.counters.detection_messages_received == n
+            })
+            .await;
+            assert_eq!(
+                running.progress.borrow().pending_detections,
+                usize::from(early)
+            );
+        }
+        if early {
+            odom_pub.async_publish(odometry(k, *pose)).await.unwrap();
+        }
+    }
+    let last_ns = steps as i64 * DT_NS;
+    until(&mut running.progress, |p| {
+        p.last_odometry_ns == Some(last_ns) && p.counters.detection_messages_applied == scans as u64
+    })
+    .await;
+    let progress = running.progress.borrow().clone();
+    assert_eq!(progress.counters.dropped_total(), 0, "{progress:?}");
+    assert_eq!(progress.landmarks, 3);
+    assert_eq!(
+        progress.published_state_ns, None,
+        "published without subscribers"
+    );
+
+    // slam/pose: the last one is at the last stamp and on the true pose (noise-free input).
+    let end = poses[steps];
+    {
+        let stream = pose_sub.async_stream();
+        futures::pin_mut!(stream);
+        let mut last = next(&mut stream).await;
+        while last.header.stamp != Time::from_nanos(last_ns) {
+            last = next(&mut stream).await;
+        }
+        assert_eq!(last.header.frame_id, "map");
+        let p = &last.pose.pose;
+        assert!((p.position.x - end[0]).abs() < 1e-6, "{p:?} vs {end:?}");
+        assert!((p.position.y - end[1]).abs() < 1e-6, "{p:?} vs {end:?}");
+        assert!(wrap_angle(p.orientation.yaw() - end[2]).abs() < 1e-6);
+        assert!(last.pose.covariance[35] > 0.0);
+    }
+
+    // Late subscribers get the latched map and state (transient local).
+    let (state_sub, _) =
+        pubsub::create_subscription::<SlamState>(&mut feeder, &args, "slam/state", &qos::latched())
+            .unwrap();
+    let (markers_sub, _) = pubsub::create_subscription::<MarkerArray>(
+        &mut feeder,
+        &args,
+        "slam/landmarks",
+        &qos::latched(),
+    )
+    .unwrap();
+    {
+        let stream = state_sub.async_stream();
+        futures::pin_mut!(stream);
+        // Nobody listened so far: the first (and only) state is the final one.
+        let state = next(&mut stream).await;
+        assert_eq!(state.header.stamp, Time::from_nanos(last_ns));
+        assert_eq!(state.covariance_layout, SlamState::COVARIANCE_FULL);
+        let mut ids = state.landmark_ids.clone();
+        ids.sort_unstable();
+        assert_eq!(ids, vec![1, 2, 3]);
+        for &(id, x, y) in &LANDMARKS {
+            let l = state.landmark_index(id).unwrap();
+            let [ex, ey] = state.landmark_position(l).unwrap();
+            assert!(
+                (ex - x).abs() < 1e-6 && (ey - y).abs() < 1e-6,
+                "{id}: {ex}, {ey}"
+            );
+        }
+    }
+    {
+        let stream = markers_sub.async_stream();
+        futures::pin_mut!(stream);
+        let markers = next(&mut stream).await;
+        let means = markers
+            .markers
+            .iter()
+            .find(|m| m.type_ == Marker::SPHERE_LIST)
+            .expect("means marker");
+        assert_eq!(means.points.len(), 3);
+        assert_eq!(
+            markers
+                .markers
+                .iter()
+                .filter(|m| m.type_ == Marker::TEXT_VIEW_FACING)
+                .count(),
+            3
+        );
+    }
+
+    let _ = running.stop.send(());
+    let summary = running.task.await.unwrap();
+    assert!(summary.clean_shutdown);
+    assert_eq!(summary.filter.landmark_count(), 3);
+    assert_eq!(summary.pending_at_shutdown, 0);
+    drop((odom_pub, det_pub, pose_sub, state_sub, markers_sub));
+    msgs::runtime::shutdown::close_node(feeder, feeder_spin, Duration::from_secs(5)).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn remapped_and_namespaced_node_drops_bad_input() {
+    if !dds_allowed("remapped_and_namespaced_node_drops_bad_input") {
+        return;
+    }
+    let domain = 152;
+    let mut running = start_node(
+        domain,
+        &[
+            "--ros-args",
+            "-r",
+            "__ns:=/robot1",
+            "-r",
+            "slam/pose:=/foo/pose",
+            "-p",
+            "odometry_source:=pose_delta",
+        ],
+    );
+    until(&mut running.progress, |p| p.ready).await;
+    let topics = running.progress.borrow().topics.clone();
+    assert_eq!(topics.pose, "/foo/pose");
+    assert_eq!(topics.odom, "/robot1/odom");
+    assert_eq!(topics.state, "/robot1/slam/state");
+
+    let ctx = make_context(&ContextSettings::localhost(domain)).unwrap();
+    let (mut feeder, feeder_spin) = test_node(&ctx, "feeder");
+    let args = RosArgs::default();
+    let (odom_pub, odom_topic) = pubsub::create_publisher::<Odometry>(
+        &mut feeder,
+        &args,
+        "/robot1/odom",
+        &qos::sensor_reliable(100),
+    )
+    .unwrap();
+    let (det_pub, det_topic) = pubsub::create_publisher::<ObservationRangeBearing>(
+        &mut feeder,
+        &args,
+        "/robot1/landmark_detections",
+        &qos::sensor_reliable(100),
+    )
+    .unwrap();
+    let (pose_sub, pose_topic) = pubsub::create_subscription::<PoseWithCovarianceStamped>(
+        &mut feeder,
+        &args,
+        "/foo/pose",
+        &qos::sensor_reliable(100),
+    )
+    .unwrap();
+    wait_subscriber(&feeder, &odom_pub, &odom_topic).await;
+    wait_subscriber(&feeder, &det_pub, &det_topic).await;
+    pubsub::wait_for_publisher(&feeder, &pose_sub, &pose_topic, WAIT)
+        .await
+        .unwrap();
+
+    let poses = truth(3);
+    odom_pub.async_publish(odometry(0, poses[0])).await.unwrap();
+    odom_pub.async_publish(odometry(1, poses[1])).await.unwrap();
+    let mut bad = detections(1, poses[1]);
+    bad.sensed_data[0].range = f64::NAN;
+    det_pub.async_publish(bad).await.unwrap();
+    let mut wrong_frame = detections(1, poses[1]);
+    wrong_frame.header.frame_id = "camera".into();
+    det_pub.async_publish(wrong_frame).await.unwrap();
+    let mut huge = detections(1, poses[1]);
+    huge.sensed_data = vec![huge.sensed_data[0]; 10_001];
+    det_pub.async_publish(huge).await.unwrap();
+    until(&mut running.progress, |p| {
+        p.counters.detection_messages_received == 3
+    })
+    .await;
+    odom_pub.async_publish(odometry(2, poses[2])).await.unwrap();
+    until(&mut running.progress, |p| p.counters.odometry_received == 3).await;
+    det_pub
+        .async_publish(detections(1, poses[1]))
+        .await
+        .unwrap(); // stale now
+
+    until(&mut running.progress, |p| {
+        p.counters.detection_messages_received == 4 && p.counters.odometry_received == 3
+    })
+    .await;
+    let c = running.progress.borrow().counters.clone();
+    assert_eq!(c.dropped(DropReason::NonFiniteDetection), 1);
+    assert_eq!(c.dropped(DropReason::DetectionUnexpectedFrame), 1);
+    assert_eq!(c.dropped(DropReason::TooManyDetections), 1);
+    assert_eq!(c.dropped(DropReason::DetectionStampBackwards), 1);
+    assert_eq!(c.detection_messages_applied, 1);
+    assert_eq!(c.detections_applied, 2);
+
+    {
+        let stream = pose_sub.async_stream();
+        futures::pin_mut!(stream);
+        let pose = next(&mut stream).await;
+        assert_eq!(pose.header.frame_id, "map");
+    }
+    let _ = running.stop.send(());
+    let summary = running.task.await.unwrap();
+    assert_eq!(summary.node, "/robot1/slam_node");
+    assert_eq!(summary.filter.landmark_count(), 2);
+    drop((odom_pub, det_pub, pose_sub));
+    msgs::runtime::shutdown::close_node(feeder, feeder_spin, Duration::from_secs(5)).await;
+}

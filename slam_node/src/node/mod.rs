@@ -328,7 +328,9 @@ impl Throttle {
     }
 }
 
-struct Shell {
+struct Shell<'a> {
+    node: &'a ros2_client::Node,
+    topics: SlamNodeTopics,
     core: Core,
     out: Outputs,
     rosout: Rosout,
@@ -345,7 +347,7 @@ struct Shell {
     published_state_ns: Option<i64>,
 }
 
-impl Shell {
+impl Shell<'_> {
     fn now_s(&self) -> f64 {
         self.start.elapsed().as_secs_f64()
     }
@@ -361,6 +363,15 @@ impl Shell {
             .warn_rosout(&self.rosout, &format!("publish:{topic}"), || {
                 format!("publishing on {topic} failed: {e}")
             });
+    }
+
+    /// Is some reader subscribed to `topic`? RustDDS keeps up to 8192 samples of a reliable
+    /// writer that has no reader to acknowledge them (and hands them all to a late
+    /// transient-local joiner), so the large outputs are only published while someone
+    /// listens; they stay "dirty" meanwhile and go out within one tick of a reader
+    /// appearing, which is what latching promises.
+    fn wanted(&self, topic: &str) -> bool {
+        self.node.subscription_count(topic) > 0
     }
 
     /// Publishes what is due; `force` ignores the throttles (shutdown).
@@ -380,13 +391,19 @@ impl Shell {
                 }
             }
         }
-        if self.core.path_dirty && (force || self.path_throttle.ready(now)) {
+        if self.core.path_dirty
+            && self.wanted(&self.topics.path)
+            && (force || self.path_throttle.ready(now))
+        {
             let path = self.core.path_output();
             if let Err(e) = self.out.path.publish(path) {
                 self.publish_failed(topics::PATH, e);
             }
         }
-        if self.core.map_dirty && (force || self.map_throttle.ready(now)) {
+        if self.core.map_dirty
+            && (self.wanted(&self.topics.state) || self.wanted(&self.topics.landmarks))
+            && (force || self.map_throttle.ready(now))
+        {
             let (markers, state) = self.core.map_outputs(stamp);
             if let Err(e) = self.out.landmarks.publish(markers) {
                 self.publish_failed(topics::LANDMARKS, e);
@@ -546,6 +563,8 @@ pub async fn run_slam_node(
         ..SlamProgress::default()
     };
     let mut shell = Shell {
+        node: &node,
+        topics: topics.clone(),
         core,
         out: Outputs {
             pose,
