@@ -187,7 +187,7 @@ impl Runner<'_> {
         })?;
         let figures = if figures {
             let prefix = format!("{}_", file_stem(label));
-            output::write_figures(&self.figures_dir, &prefix, &mc)?
+            output::write_figures(&self.figures_dir, &prefix, &mc, false)?
         } else {
             Vec::new()
         };
@@ -447,9 +447,9 @@ fn q1_answer(c: &Case) -> String {
             );
         } else {
             s.push_str(
-                "Uncertainty grows while no mapped landmark is visible and collapses when \
-                 the old landmark is seen again; through the cross-covariances the whole \
-                 map is corrected with it. ",
+                "Uncertainty grows while no previously mapped landmark is re-observed and \
+                 collapses when an old one is seen again; through the cross-covariances the \
+                 whole map is corrected with it. ",
             );
         }
     }
@@ -666,27 +666,40 @@ fn markdown(settings: &Settings, r: &Results, base: &Path) -> String {
          Too small a gate rejects correct re-observations (a gate of 9 rejects 1.1 % of \
          them even for a consistent filter, and with a scan every 0.1 s that happens \
          often); each rejected one creates a duplicate landmark, which splits the \
-         information and can make the old landmark unrecognisable at a loop closure:",
+         information and can make the old landmark unrecognisable at a loop closure. \
+         Too large a gate lets neighbouring landmarks fall inside one another's gate: \
+         detections are fused into the wrong landmark, the map is distorted and the filter \
+         becomes overconfident (NEES far above the band). In the sweep:",
     );
     for (name, rows) in &r.sweep {
         if let (Some((g0, c0)), Some((g1, c1))) = (rows.first(), rows.last()) {
             let _ = write!(
                 md,
-                " {name}: {} at gate {g0}, {:.1} wrong associations per run at gate {g1};",
+                " {name} has a map of {} at gate {g0} and {:.1} wrong associations per run \
+                 at gate {g1};",
                 fmt_map_size(slam(c0).map_size, slam(c0).landmarks_total),
                 slam(c1).wrong_associations,
             );
         }
     }
-    md.push_str(
-        " too large a gate lets neighbouring landmarks fall inside one another's gate, \
-         detections are fused into the wrong landmark, the map is distorted and the filter \
-         becomes overconfident (NEES far above the band). Where the landmarks are closer \
-         together than the position uncertainty (the dense short loop: 2.5 m spacing), no \
-         gate removes the wrong associations: nearest neighbour needs IDs, or a joint test \
-         over the whole scan. With unknown association the mean over runs is dominated by \
-         the few runs whose loop closure fails; the *(runs)* and *(median)* columns show how \
-         many runs are affected.\n\n",
+    let short_min_wrong = r
+        .sweep
+        .first()
+        .map(|(_, rows)| {
+            rows.iter()
+                .map(|(_, c)| slam(c).wrong_associations)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .unwrap_or(f64::NAN);
+    let _ = write!(
+        md,
+        " the best gates are given above. Where the landmarks are closer together than \
+         the position uncertainty (the dense short loop: 2.5 m between inner landmarks), no \
+         gate removes the wrong associations (at least {short_min_wrong:.1} per run at \
+         every gate): nearest neighbour on single detections needs IDs there, or a joint \
+         test over the whole scan. With unknown association the mean over runs is \
+         dominated by the few runs whose loop closure fails; the *(runs)* and *(median)* \
+         columns show how many runs are affected.\n\n",
     );
     for c in &r.q2 {
         let _ = writeln!(md, "**{}**: {}", c.label, figure_links(c, base));

@@ -67,11 +67,13 @@ pub fn runs_label(mc: &MonteCarlo) -> String {
 }
 
 /// Writes the figures of a Monte Carlo into `dir` with names `<prefix><figure>.svg`;
-/// returns the paths in the order map, errors (EKF-SLAM, odometry-only), NEES, error/σ.
+/// returns the paths in the order map, errors (EKF-SLAM, then odometry-only if
+/// `baseline_errors`), NEES, error/σ.
 pub fn write_figures(
     dir: &Path,
     prefix: &str,
     mc: &MonteCarlo,
+    baseline_errors: bool,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let first = &mc.first_run;
     let name = &mc.scenario;
@@ -80,6 +82,9 @@ pub fn write_figures(
         plot::map_svg(first, &format!("{name}: map (seed {})", first.seed))?,
     )];
     for m in Method::ALL {
+        if m == Method::OdometryOnly && !baseline_errors {
+            continue;
+        }
         figures.push((
             format!("errors_{}", m.as_str()),
             plot::errors_svg(
@@ -139,6 +144,6 @@ pub fn write_run_files(dir: &Path, mc: &MonteCarlo) -> Result<Vec<PathBuf>, Outp
             report::monte_carlo_csv(mc.method(m), mc.runs, mc.nees_band),
         )?;
     }
-    paths.extend(write_figures(dir, "", mc)?);
+    paths.extend(write_figures(dir, "", mc, true)?);
     Ok(paths)
 }
