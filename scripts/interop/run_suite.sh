@@ -9,16 +9,18 @@
 #                                       first run needs PyPI, about a minute)
 #   2. cargo build --release -p slam_node -p sim_node --bins
 #                                       outside the network namespace (needs the registry
-#                                       cache; ~6 min cold on 2 cores); skipped with
-#                                       INTEROP_SKIP_BUILD=1, in which case the binaries must
-#                                       already be in $INTEROP_BIN_DIR (<repo>/target/release)
+#                                       cache; ~6 min cold on 2 cores). INTEROP_CARGO_PROFILE=dev
+#                                       builds debug binaries instead, which reuse the
+#                                       dependencies `cargo test` already built (~1 min).
+#                                       INTEROP_SKIP_BUILD=1 skips the build: the binaries must
+#                                       then be in $INTEROP_BIN_DIR (<repo>/target/release)
 #   3. pytest tests/interop             inside `unshare -n` (private network namespace, only
 #                                       `lo`), ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and the
 #                                       suite's own ROS_DOMAIN_IDs (INTEROP_DOMAIN_BASE, 120 and
 #                                       up, one per test)
 #
 # Prints pytest's summary line; exits non-zero if anything failed (or no test ran).
-# Environment: INTEROP_BIN_DIR, INTEROP_SKIP_BUILD, INTEROP_DOMAIN_BASE,
+# Environment: INTEROP_BIN_DIR, INTEROP_SKIP_BUILD, INTEROP_CARGO_PROFILE, INTEROP_DOMAIN_BASE,
 # INTEROP_TEST_TIMEOUT_S (per test, default 180), INTEROP_SUITE_TIMEOUT_S (whole pytest run,
 # default 900), INTEROP_KEEP_LOGS (copy the node logs there).
 set -euo pipefail
@@ -35,12 +37,14 @@ command -v ip > /dev/null || { echo "run_suite.sh: needs ip (iproute2)" >&2; exi
 bash "$HERE/setup.sh"
 
 # 2. Our binaries, built outside the namespace (cargo may need the registry).
+PROFILE=${INTEROP_CARGO_PROFILE:-release}
 if [ "${INTEROP_SKIP_BUILD:-0}" != 1 ]; then
   # Only the two node binaries: `--bins` alone would build just the root package's.
-  echo "run_suite.sh: cargo build --release -p slam_node -p sim_node --bins"
-  cargo build --release -p slam_node -p sim_node --bins --quiet
+  echo "run_suite.sh: cargo build --profile $PROFILE -p slam_node -p sim_node --bins"
+  cargo build --profile "$PROFILE" -p slam_node -p sim_node --bins --quiet
 fi
-export INTEROP_BIN_DIR=${INTEROP_BIN_DIR:-$REPO/target/release}
+[ "$PROFILE" = dev ] && PROFILE_DIR=debug || PROFILE_DIR=$PROFILE
+export INTEROP_BIN_DIR=${INTEROP_BIN_DIR:-${CARGO_TARGET_DIR:-$REPO/target}/$PROFILE_DIR}
 for b in slam_node sim_node; do
   [ -x "$INTEROP_BIN_DIR/$b" ] || { echo "run_suite.sh: missing $INTEROP_BIN_DIR/$b" >&2; exit 1; }
 done

@@ -156,6 +156,11 @@ class NodeProcess:
         return self.stop_returncode
 
     def _signal(self, sig):
+        import traceback
+
+        with open(self.log_path.with_suffix(".signals"), "a") as f:
+            f.write(f"{time.time():.3f} {signal.Signals(sig).name} alive={self.alive()}\n"
+                    + "".join(traceback.format_stack(limit=6)))
         try:
             os.killpg(self.proc.pid, sig)
         except (ProcessLookupError, PermissionError):

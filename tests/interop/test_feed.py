@@ -12,7 +12,8 @@ import numpy as np
 
 from conftest import CONFIG_DIR, known_issue, wait_until
 from feeder import T0_NS, Feed, World, odom_msg, scan_msg
-from geometry import Transform, pose_error, stamp_ns, yaw_of
+from geometry import (Transform, asymmetry, is_psd, pose_cov_blocks, pose_error,
+                      slam_state_covariance, stamp_ns, yaw_of)
 
 A = Transform.from_xy_yaw(1.0, 2.0, 0.3)       # odom ← map
 START = (0.5, -0.5, 0.2)                          # true start in map
@@ -125,13 +126,25 @@ def test_known_ids_estimate(peer, launcher):
 
 
 def test_unknown_ids_nearest_neighbour(peer, launcher):
-    """id = −1 everywhere; `-p association:=nearest_neighbour` must build the same map."""
+    """id = −1 everywhere; `-p association:=nearest_neighbour` must build the same map.
+
+    Also `-p state_full_covariance_max_landmarks:=2`: slam/state switches to the block
+    covariance layout once the map has more than 2 landmarks."""
+    from ekf_slam_msgs.msg import SlamState
+
     world = World(start=START)
-    slam = start_slam(launcher, "association:=nearest_neighbour")
+    slam = start_slam(launcher, "association:=nearest_neighbour",
+                      "state_full_covariance_max_landmarks:=2")
     feed, final = run_feed(peer, launcher, world, ids=False)
     state, pose = final_msgs(feed, final)
     check_pose(world, pose, final)
     L = len(state.landmark_ids)
+    assert state.covariance_layout == SlamState.COVARIANCE_BLOCKS
+    p = slam_state_covariance(state.covariance_layout, state.covariance, L)
+    assert np.allclose(p[:3, :3], pose_cov_blocks(pose.pose.covariance)[1], rtol=1e-12, atol=1e-15)
+    for l in range(L):
+        blk = p[3 + 2 * l:5 + 2 * l, 3 + 2 * l:5 + 2 * l]
+        assert asymmetry(blk) < 1e-12 and is_psd(blk) and blk[0, 0] > 0
     assert L == len(world.landmarks), f"{L} landmarks mapped: {list(state.landmark_ids)}"
     assert len(set(state.landmark_ids)) == L and all(i >= 0 for i in state.landmark_ids)
     est = np.array(state.mean[3:]).reshape(L, 2)

@@ -272,6 +272,8 @@ def test_publishers_are_our_nodes(run):
              "info -v` shows a publisher of node _NODE_NAME_UNKNOWN_ until sim_node exits")
 def test_no_ghost_publishers_after_the_evaluator_finishes(run):
     node = run.peer.node
+    wait_until(lambda: ("evaluator", NS) not in node.get_node_names_and_namespaces(), 20,
+               "the evaluator to finish after the run")
     wait_until(lambda: all(i.node_name != "_NODE_NAME_UNKNOWN_"
                            for t in run.graph_after
                            for i in node.get_publishers_info_by_topic(t)), 10,
