@@ -53,8 +53,10 @@ T1=$(date +%s)
 # 3. The suite, inside a private network namespace: nothing it starts can reach any
 # interface but this namespace's own loopback.
 export INTEROP_SUITE_TIMEOUT_S=${INTEROP_SUITE_TIMEOUT_S:-900}
+# root can create a network namespace directly; other users need a user namespace too.
+if [ "$(id -u)" = 0 ]; then NS=(unshare --net); else NS=(unshare --net --map-root-user); fi
 set +e
-unshare -n bash -c '
+"${NS[@]}" bash -c '
   set -e
   ip link set lo up
   source "$0/.interop/env.sh"

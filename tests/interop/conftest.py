@@ -98,6 +98,15 @@ def wait_until(pred, timeout, what, poll=0.02, on_timeout=None):
 
 
 # --------------------------------------------------------------------------- node processes
+def _die_with_parent():
+    """In the child before exec: SIGKILL it if pytest dies (even by SIGKILL or the suite's
+    `timeout`), so no node outlives the suite."""
+    import ctypes
+
+    PR_SET_PDEATHSIG = 1
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+
+
 class NodeProcess:
     """One of our binaries, started as a user would, in its own process group."""
 
@@ -113,6 +122,7 @@ class NodeProcess:
             stderr=subprocess.STDOUT,
             env=env,
             start_new_session=True,
+            preexec_fn=_die_with_parent,
         )
         self.stop_returncode = None
 
