@@ -22,8 +22,8 @@
 #![warn(missing_docs)]
 
 pub mod adapter;
-pub mod demo;
 pub mod bench;
+pub mod demo;
 pub mod experiments;
 pub mod monte_carlo;
 pub mod output;
