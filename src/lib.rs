@@ -10,7 +10,7 @@
 //! * [`output`] — the files of `ekf-slam run` (CSV, SVG, JSON);
 //! * [`plot`] — SVG figures (map with 95 % ellipses, errors with ±3σ, NEES with band);
 //! * [`experiments`] — the handout's Questions 1–3 and their markdown report;
-//! * [`bench`] — timings of prediction, scan update and the reference pass.
+//! * [`bench`](mod@bench) — timings of prediction, scan update and the reference pass.
 //! * [`demo`] — `ekf-slam demo`: the ROS 2 nodes in one process over DDS;
 //!
 //! ```no_run
