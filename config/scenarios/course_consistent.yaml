@@ -14,6 +14,8 @@ simulation:
   initial_pose: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }
   dt_s: 0.1
   duration_s: 80.0
+  # The course simulator moves the truth with the same Euler step as its filter's model.
+  truth_motion: euler
   controls:
     constant: { v_mps: 1.0, omega_radps: 0.1 }   # calc_input: circle of radius 10 m, 62.8 s per loop
   odometry_noise_std: { v_mps: 0.1, omega_radps: 0.017453292519943295 }

@@ -255,6 +255,21 @@ pub struct SimConfig {
     /// Sensor faults (all off by default).
     #[serde(default)]
     pub faults: FaultsConfig,
+    /// How the true pose follows the commanded control (exact arcs by default).
+    #[serde(default)]
+    pub truth_motion: TruthMotion,
+}
+
+/// Integration of the true motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TruthMotion {
+    /// The exact circular arc of a constant `(v, ω)`: what a real unicycle does.
+    #[default]
+    ExactArc,
+    /// The course simulator's Euler step `x += v dt cosθ, y += v dt sinθ, θ += ω dt`,
+    /// i.e. the truth moves exactly like the course filter's velocity model predicts.
+    Euler,
 }
 
 /// Number of whole `dt_s` steps in `duration_s`, if it is a positive integer multiple
@@ -525,6 +540,7 @@ sensor:
         assert_eq!(c.sensor.ids, IdMode::Supplied);
         assert!(c.faults.is_off());
         assert_eq!(c.controls.after_schedule, AfterSchedule::HoldLast);
+        assert_eq!(c.truth_motion, TruthMotion::ExactArc);
     }
 
     #[test]

@@ -36,10 +36,10 @@
 //! detected, their measurement noise). Same seed and config ⇒ bit-identical run (with the
 //! same `rand` version: `StdRng` is not guaranteed stable across `rand` releases).
 
-use crate::config::{SimConfig, SimError};
+use crate::config::{SimConfig, SimError, TruthMotion};
 use crate::path::ControlSchedule;
 use crate::sensor::{ScanRngs, Sensor};
-use crate::world::{integrate_exact, TrueLandmark};
+use crate::world::{integrate_euler, integrate_exact, TrueLandmark};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -158,8 +158,11 @@ impl Simulator {
         let dt = self.config.dt_s;
         let u = self.schedule.control_at_step(self.k);
 
-        // Truth: exact arc under the commanded control.
-        self.pose = integrate_exact(self.pose, u.v_mps, u.omega_radps, dt);
+        // Truth: exact arc under the commanded control, or the course's Euler step.
+        self.pose = match self.config.truth_motion {
+            TruthMotion::ExactArc => integrate_exact(self.pose, u.v_mps, u.omega_radps, dt),
+            TruthMotion::Euler => integrate_euler(self.pose, u.v_mps, u.omega_radps, dt),
+        };
 
         // Odometry: v_meas = v + N(0, σv²), ω_meas = ω + N(0, σω²) (always two draws).
         let n_v: f64 = StandardNormal.sample(&mut self.rng_motion);
@@ -485,5 +488,24 @@ mod tests {
         let mut c = basic();
         c.dt_s = -1.0;
         assert!(Simulator::new(&c, 0).is_err());
+    }
+
+    #[test]
+    fn euler_truth_follows_the_course_step() {
+        let mut c = crate::config::tests::basic();
+        c.truth_motion = TruthMotion::Euler;
+        let mut sim = Simulator::new(&c, 3).unwrap();
+        let mut p = sim.initial_pose();
+        let sched = crate::path::ControlSchedule::new(&c.controls, c.dt_s).unwrap();
+        for k in 0..20 {
+            let u = sched.control_at_step(k);
+            let step = sim.step().unwrap();
+            p = [
+                p[0] + u.v_mps * c.dt_s * p[2].cos(),
+                p[1] + u.v_mps * c.dt_s * p[2].sin(),
+                crate::angle::wrap_angle(p[2] + u.omega_radps * c.dt_s),
+            ];
+            assert_eq!(step.truth.pose, p);
+        }
     }
 }

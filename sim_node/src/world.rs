@@ -56,6 +56,17 @@ pub fn integrate_exact(pose: [f64; 3], v_mps: f64, omega_radps: f64, dt_s: f64) 
     ]
 }
 
+/// The course simulator's Euler step of the unicycle:
+/// `x += v dt cosθ, y += v dt sinθ, θ += ω dt`.
+pub fn integrate_euler(pose: [f64; 3], v_mps: f64, omega_radps: f64, dt_s: f64) -> [f64; 3] {
+    let [x, y, th] = pose;
+    [
+        x + v_mps * dt_s * th.cos(),
+        y + v_mps * dt_s * th.sin(),
+        wrap_angle(th + omega_radps * dt_s),
+    ]
+}
+
 /// Noise-free range and body-frame bearing from `pose` to the point `(x_m, y_m)`:
 /// ```text
 /// r = √(Δx² + Δy²),   β = wrap(atan2(Δy, Δx) − θ),   Δx = x_m − x, Δy = y_m − y
