@@ -13,7 +13,8 @@
 //! * [`observations`] — a scan's detections in list order (the order matters: it is the
 //!   order in which nearest-neighbour association claims landmarks, and the index the
 //!   evaluator's association records refer to);
-//! * [`association_records`], [`pose_estimate`], [`landmark_estimates`],
+//! * [`association_records`] / [`map_association_records`] (tentative landmarks),
+//!   [`pose_estimate`], [`landmark_estimates`],
 //!   [`landmark_matching`] — from the filter's outputs to the evaluator's plain data.
 
 use sim_node::evaluator::{
@@ -98,6 +99,37 @@ pub fn association_records(report: &ScanReport) -> Vec<AssociationRecord> {
             }
         })
         .collect()
+}
+
+/// The evaluator's association records when map management keeps new landmarks tentative
+/// (`confirm_count > 1`): the map the evaluator scores is the map of **confirmed**
+/// landmarks ([`landmark_estimates`]), and a landmark enters it with the detection that
+/// confirms it. So, for detection `i`:
+///
+/// * initialized a tentative landmark, or was fused into one that is still tentative or
+///   was removed in this scan → `map_id: None` (not used by the map yet);
+/// * confirmed landmark `m` in this scan → `initialized: true` (`m` is matched to the
+///   truth of the confirming detection — a tentative landmark born of clutter but captured
+///   and confirmed by a real landmark's detections is that real landmark);
+/// * otherwise as [`association_records`].
+///
+/// With `confirm_count: 1` every new landmark is confirmed at once and this equals
+/// [`association_records`]. Call it right after the update that produced `report`.
+pub fn map_association_records(report: &ScanReport, filter: &EkfSlam) -> Vec<AssociationRecord> {
+    let events = filter.map_events();
+    let mut records = association_records(report);
+    for (r, o) in records.iter_mut().zip(&report.outcomes) {
+        let Some(id) = o.landmark_id() else { continue };
+        // (The odometry-only baseline confirms through ignored sightings: same rule.)
+        if events.confirmed.contains(&id) {
+            r.map_id = Some(id);
+            r.initialized = true;
+        } else if filter.is_tentative(id) || events.removed.contains(&id) {
+            r.map_id = None;
+            r.initialized = false;
+        }
+    }
+    records
 }
 
 /// The update's NIS for the evaluator, when anything was fused.

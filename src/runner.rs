@@ -224,7 +224,7 @@ impl Track {
                     time_s: step.time_s,
                     source,
                 })?;
-            records = adapter::association_records(&report);
+            records = adapter::map_association_records(&report, &self.filter);
             nis = adapter::nis(&report);
             self.note_detections(step.time_s, &report);
         }
