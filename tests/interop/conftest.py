@@ -84,10 +84,14 @@ def new_domain():
 
 
 # --------------------------------------------------------------------------- waiting
-def wait_until(pred, timeout, what, poll=0.02, on_timeout=None):
-    """Polls pred() until it is truthy (returns its value) or fails after `timeout` s."""
+def wait_until(pred, timeout, what, poll=0.02, on_timeout=None, check=None):
+    """Polls pred() until it is truthy (returns its value) or fails after `timeout` s.
+
+    `check()` runs before every poll and may raise to fail early (e.g. a node died)."""
     deadline = time.monotonic() + timeout
     while True:
+        if check:
+            check()
         v = pred()
         if v:
             return v

@@ -162,7 +162,7 @@ class Feed:
         self.tf = peer.record(TFMessage, "/tf", qos_reliable(100))
         self.rosout = peer.record(Log, "/rosout", qos_reliable(1000))
 
-    def wait_matched(self, describe, timeout=30.0):
+    def wait_matched(self, launcher, timeout=30.0):
         from conftest import wait_until
 
         wait_until(lambda: self.odom_pub.get_subscription_count() > 0
@@ -170,7 +170,7 @@ class Feed:
                    and self.peer.node.count_publishers(f"{self.ns}/slam/pose") > 0
                    and self.peer.node.count_publishers(f"{self.ns}/slam/state") > 0,
                    timeout, "slam_node to match odom, landmark_detections, slam/pose and "
-                   "slam/state", on_timeout=describe)
+                   "slam/state", on_timeout=launcher.describe, check=launcher.assert_alive)
 
     def publish(self, msg_kind, msg, pause_s=0.004):
         import time

@@ -56,7 +56,7 @@ def run_feed(peer, launcher, world, ids=True, extra=None):
     """Publishes the world's events (odometry in the odom frame) and waits for the estimate
     at the final stamp. `extra(k, ev, feed)` may publish more after event k."""
     feed = Feed(peer)
-    feed.wait_matched(launcher.describe)
+    feed.wait_matched(launcher)
     handshake(feed, launcher, world, ids)
     events = world.events(STEPS, ids=ids)
     for k, ev in enumerate(events):
@@ -170,7 +170,7 @@ def test_first_samples_after_match_are_not_delayed(peer, launcher):
     world = World(start=START)
     start_slam(launcher)
     feed = Feed(peer)
-    feed.wait_matched(launcher.describe)
+    feed.wait_matched(launcher)
     t0 = time.monotonic()
     feed.publish("odom", odom_msg(T0_NS, odom_pose(world.pose_at(0.0)), 0.5, 0.2), pause_s=0)
     wait_until(lambda: launcher.assert_alive() or len(feed.pose) > 0, 15,

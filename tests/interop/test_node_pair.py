@@ -355,6 +355,21 @@ def test_ground_truth_landmarks_late_subscriber(run):
     assert all(k.header.frame_id == "map" for k in m.markers)
 
 
+def test_slam_map_late_subscriber(run):
+    """The latest map (slam/landmarks, slam/state) is latched for late subscribers too."""
+    from ekf_slam_msgs.msg import SlamState
+    from visualization_msgs.msg import MarkerArray
+
+    markers = run.peer.record(MarkerArray, f"{NS}/slam/landmarks", qos_latched(1))
+    state = run.peer.record(SlamState, f"{NS}/slam/state", qos_latched(1))
+    wait_until(lambda: len(markers) > 0 and len(state) > 0, 15,
+               "the latched slam/landmarks and slam/state", on_timeout=run.describe)
+    assert stamp_ns(state.last.header.stamp) == run.final_ns
+    assert sorted(state.last.landmark_ids) == sorted(run.truth_landmarks)
+    means = [k for k in markers.last.markers if k.ns == "landmark_means"]
+    assert means and len(means[0].points) == len(run.truth_landmarks)
+
+
 def test_clock(run):
     msgs = run.msgs("/clock")
     assert len(msgs) >= 2, fail_with(run, f"{len(msgs)} /clock messages")
