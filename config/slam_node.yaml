@@ -35,6 +35,8 @@ slam_node:
     max_detections_per_message: 10000
     max_pending_detections: 100
     max_detection_wait_s: 1.0           # 0 = wait for odometry indefinitely
+    max_detection_latency_s: 1.0        # late detections up to this far behind odometry are
+                                        # motion-compensated, older ones dropped
     odom_qos_depth: 1000
     detections_qos_depth: 100
     diagnostics_period_s: 10.0

@@ -430,9 +430,9 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
     odom_pub.async_publish(odometry(2, poses[2])).await.unwrap();
     until(&mut running.progress, |p| p.counters.odometry_received == 3).await;
     det_pub
-        .async_publish(detections(1, poses[1]))
+        .async_publish(detections(0, poses[0]))
         .await
-        .unwrap(); // stale now
+        .unwrap(); // older than the applied one
 
     until(&mut running.progress, |p| {
         p.counters.detection_messages_received == 4 && p.counters.odometry_received == 3

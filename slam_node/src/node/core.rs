@@ -45,8 +45,10 @@ pub(crate) struct Core {
     pub pose_dirty: bool,
     /// The path changed since its last publication.
     pub path_dirty: bool,
-    /// The map changed since the last markers/state publication.
-    pub map_dirty: bool,
+    /// The map changed since the last `slam/landmarks` publication.
+    pub markers_dirty: bool,
+    /// The state changed since the last `slam/state` publication.
+    pub state_dirty: bool,
     warnings: Vec<Warning>,
     events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
 }
@@ -63,6 +65,7 @@ impl Core {
             model: settings.filter.motion_model,
             max_pending: n.max_pending_detections,
             max_wait_s: n.max_detection_wait_s,
+            max_latency_s: n.max_detection_latency_s,
         });
         let check = DetectionCheck {
             base_frame: n.base_frame.clone(),
@@ -82,7 +85,8 @@ impl Core {
             marker_count: 0,
             pose_dirty: false,
             path_dirty: false,
-            map_dirty: false,
+            markers_dirty: false,
+            state_dirty: false,
             warnings: Vec::new(),
             events,
         })
@@ -203,6 +207,7 @@ impl Core {
         let reason = match e {
             QueueError::OdometryStampNotIncreasing { .. } => DropReason::OdometryStampNotIncreasing,
             QueueError::DetectionStampBackwards { .. } => DropReason::DetectionStampBackwards,
+            QueueError::DetectionTooOld { .. } => DropReason::DetectionTooOld,
         };
         self.drop_msg(reason, format!("dropped: {e}"));
     }
@@ -240,8 +245,12 @@ impl Core {
                         Ok(report) => {
                             self.counters.detection_messages_applied += 1;
                             self.counters.detections_applied += batch.observations.len() as u64;
-                            if release != Release::InOrder {
-                                self.counters.applied_without_odometry += 1;
+                            match release {
+                                Release::InOrder => {}
+                                Release::Late => self.counters.applied_late += 1,
+                                Release::Timeout | Release::Overflow => {
+                                    self.counters.applied_without_odometry += 1
+                                }
                             }
                             for o in &report.outcomes {
                                 if let ObservationOutcome::Rejected { reason } = o {
@@ -250,7 +259,8 @@ impl Core {
                                 }
                             }
                             self.pose_dirty = true;
-                            self.map_dirty = true;
+                            self.markers_dirty = true;
+                            self.state_dirty = true;
                             if let Some(tx) = &self.events {
                                 let _ = tx.send(FilterEvent::Updated {
                                     stamp_ns: batch.stamp_ns,
@@ -311,8 +321,8 @@ impl Core {
         self.path.to_msg(&self.settings.node.map_frame)
     }
 
-    /// `slam/landmarks` and `slam/state`.
-    pub fn map_outputs(&mut self, stamp: Time) -> (MarkerArray, SlamState) {
+    /// `slam/landmarks`.
+    pub fn markers_output(&mut self, stamp: Time) -> MarkerArray {
         let n = &self.settings.node;
         let landmarks: Vec<_> = self.filter.landmarks().collect();
         let style = MarkerStyle {
@@ -322,15 +332,21 @@ impl Core {
         };
         let markers =
             convert::landmark_markers(&landmarks, stamp, &n.map_frame, &style, self.marker_count);
-        let state = convert::slam_state(
+        self.marker_count = landmarks.len();
+        self.markers_dirty = false;
+        markers
+    }
+
+    /// `slam/state`.
+    pub fn state_output(&mut self, stamp: Time) -> SlamState {
+        let n = &self.settings.node;
+        self.state_dirty = false;
+        convert::slam_state(
             &self.filter,
             stamp,
             &n.map_frame,
             n.state_full_covariance_max_landmarks,
-        );
-        self.marker_count = landmarks.len();
-        self.map_dirty = false;
-        (markers, state)
+        )
     }
 }
 
@@ -409,7 +425,7 @@ mod tests {
         let mut frame = dets(0.5, vec![(1.0, 0.0, 10)]);
         frame.header.frame_id = "camera".into();
         c.on_detections(&frame, 0.0);
-        c.on_detections(&dets(0.2, vec![(1.0, 0.0, 11)]), 0.0);
+        c.on_detections(&dets(0.2, vec![(1.0, 0.0, 11)]), 0.0); // before the last detection
         c.on_odometry(&odom(0.4, 1.0));
         let mut nan = odom(0.6, 1.0);
         nan.pose.pose.position.x = f64::NAN;
@@ -442,7 +458,7 @@ mod tests {
         c.on_odometry(&odom(0.0, 0.0));
         c.on_odometry(&odom(1.0, 1.0));
         c.on_detections(&dets(1.0, vec![(2.0, 0.1, 1)]), 0.0);
-        assert!(c.pose_dirty && c.map_dirty);
+        assert!(c.pose_dirty && c.markers_dirty && c.state_dirty);
         let stamp = c.estimate_stamp(Time::ZERO);
         assert_eq!(stamp, Time { sec: 1, nanosec: 0 });
         let pose = c.pose_output(stamp);
@@ -450,10 +466,11 @@ mod tests {
         let tf = c.tf_output().unwrap();
         // Odometry and estimate agree here: map → odom is the identity.
         assert!(tf.transforms[0].transform.translation.x.abs() < 1e-12);
-        let (markers, state) = c.map_outputs(stamp);
+        let markers = c.markers_output(stamp);
+        let state = c.state_output(stamp);
         assert_eq!(state.landmark_ids, vec![1]);
         assert_eq!(markers.markers[0].points.len(), 1);
         assert_eq!(c.path_output().poses.len(), 1);
-        assert!(!c.pose_dirty && !c.map_dirty && !c.path_dirty);
+        assert!(!c.pose_dirty && !c.markers_dirty && !c.state_dirty && !c.path_dirty);
     }
 }

@@ -26,8 +26,10 @@ pub enum DropReason {
     DetectionUnexpectedFrame,
     /// Detections: `sensor_pose_on_robot` is not finite or its quaternion is zero.
     BadSensorPose,
-    /// Detections: stamp older than the last input already applied to the filter.
+    /// Detections: stamp older than the last detection already applied to the filter.
     DetectionStampBackwards,
+    /// Detections: arrived more than `max_detection_latency_s` behind the odometry.
+    DetectionTooOld,
     /// One detection: range or bearing (or pitch) is NaN or ∞.
     NonFiniteDetection,
     /// One detection: negative range.
@@ -46,7 +48,7 @@ pub enum DropReason {
 
 impl DropReason {
     /// Every reason, in a fixed order.
-    pub const ALL: [DropReason; 14] = [
+    pub const ALL: [DropReason; 15] = [
         DropReason::OdometryNonFinite,
         DropReason::OdometryUnexpectedFrame,
         DropReason::OdometryStampNotIncreasing,
@@ -54,6 +56,7 @@ impl DropReason {
         DropReason::DetectionUnexpectedFrame,
         DropReason::BadSensorPose,
         DropReason::DetectionStampBackwards,
+        DropReason::DetectionTooOld,
         DropReason::NonFiniteDetection,
         DropReason::NegativeRange,
         DropReason::BearingOutOfRange,
@@ -73,6 +76,7 @@ impl DropReason {
             DropReason::DetectionUnexpectedFrame => "detection_unexpected_frame",
             DropReason::BadSensorPose => "bad_sensor_pose",
             DropReason::DetectionStampBackwards => "detection_stamp_backwards",
+            DropReason::DetectionTooOld => "detection_too_old",
             DropReason::NonFiniteDetection => "non_finite_detection",
             DropReason::NegativeRange => "negative_range",
             DropReason::BearingOutOfRange => "bearing_out_of_range",
@@ -119,6 +123,9 @@ pub struct Counters {
     /// (`max_detection_wait_s` ran out or the pending buffer was full): applied at the
     /// estimate of the last odometry.
     pub applied_without_odometry: u64,
+    /// Detection messages that arrived after newer odometry and were applied with their
+    /// sensor mount moved back along the motion since their stamp.
+    pub applied_late: u64,
     /// Detection messages whose own sensor σ was unusable (≤ 0 or not finite), so the
     /// filter's `observation_noise_std` was used instead.
     pub sensor_noise_fallbacks: u64,
@@ -155,13 +162,14 @@ impl Counters {
     /// `odometry 120/121, detections 30/31 messages (88 detections), dropped: negative_range=2`.
     pub fn summary_line(&self) -> String {
         let mut line = format!(
-            "odometry {}/{} accepted, detection messages {}/{} applied ({} detections, {} \
-             without odometry, {} with fallback noise), {} predictions",
+            "odometry {}/{} accepted, detection messages {}/{} applied ({} detections, {} late, \
+             {} without odometry, {} with fallback noise), {} predictions",
             self.odometry_accepted,
             self.odometry_received,
             self.detection_messages_applied,
             self.detection_messages_received,
             self.detections_applied,
+            self.applied_late,
             self.applied_without_odometry,
             self.sensor_noise_fallbacks,
             self.predictions,

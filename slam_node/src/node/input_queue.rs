@@ -12,8 +12,16 @@
 //!   then the rest of the motion up to `t₁`. Odometry not after the previous one is refused.
 //! * A **detection** at `t` is applied as soon as odometry with a stamp `≥ t` has been seen:
 //!   at once if the filter is already at `t` (odometry at exactly `t` came first — the
-//!   simulator's case), otherwise it waits in a bounded buffer. A detection older than the
-//!   last stamp already applied is refused (the filter cannot go back in time).
+//!   simulator's case), otherwise it waits in a bounded buffer.
+//! * A **late detection** — one that arrives after odometry stamped *later* than it, the
+//!   normal case for a detector with processing latency — is applied at once to the current
+//!   estimate, with its sensor mount moved back along the motion the filter applied since
+//!   its stamp (the odometry of `(t, t_now]`, composed noise-free): the filter then predicts
+//!   the observation from where the sensor really was. This ignores the motion noise of that
+//!   short interval in the correlations, a standard approximation for latencies of a few
+//!   odometry periods. Late detections older than `max_latency_s` behind the last odometry
+//!   are refused, and so is any detection older than the last detection applied (stamps
+//!   going backwards): the filter cannot go back in time. Marked [`Release::Late`].
 //! * If no covering odometry arrives within `max_detection_wait_s` of a detection's arrival
 //!   (or the buffer of `max_pending` messages is full), the detection is applied **at the
 //!   current estimate**, i.e. at the time of the last odometry, without extrapolating the
@@ -31,15 +39,19 @@
 //!
 //! `Δθ = wrap(θ₁ − θ₀)` and `Δs` is the displacement projected on the midpoint heading
 //! `θ₀ + Δθ/2` (signed: negative when reversing) — the inverse of the lab odometry model.
+//!
+//! Only detections that arrive before the first odometry stamped after them produce the
+//! same filter calls whatever the arrival order; late ones are motion-compensated instead.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 
 use serde::{Deserialize, Serialize};
 
 use crate::angle::wrap_angle;
 use crate::config::MotionModelKind;
 use crate::filter::{Observation, SensorSetup};
-use crate::motion_model::MotionInput;
+use crate::motion_model::{propagate, MotionInput, MotionNoise};
+use crate::observation_model::SensorMount;
 
 /// Where the motion input comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -87,6 +99,9 @@ pub enum Release {
     Timeout,
     /// The pending buffer was full: the oldest was applied at the last odometry's estimate.
     Overflow,
+    /// Arrived after newer odometry: applied at the current estimate with the sensor mount
+    /// moved back along the motion since its stamp.
+    Late,
 }
 
 /// One filter call, in the order the filter must see them.
@@ -121,15 +136,25 @@ pub enum QueueError {
         /// The previous odometry's stamp.
         last_ns: i64,
     },
-    /// A detection older than what the filter has already applied.
+    /// A detection older than the last detection already applied.
     #[error(
-        "detection stamp {stamp_ns} ns is older than the last applied input at {applied_ns} ns"
+        "detection stamp {stamp_ns} ns is older than the last applied detection at {applied_ns} ns"
     )]
     DetectionStampBackwards {
         /// The message's stamp.
         stamp_ns: i64,
-        /// The latest stamp applied so far.
+        /// The latest detection stamp applied so far.
         applied_ns: i64,
+    },
+    /// A late detection older than `max_latency_s` behind the last odometry.
+    #[error(
+        "detection stamp {stamp_ns} ns is more than the allowed latency behind the odometry          at {odometry_ns} ns"
+    )]
+    DetectionTooOld {
+        /// The message's stamp.
+        stamp_ns: i64,
+        /// The last odometry's stamp.
+        odometry_ns: i64,
     },
 }
 
@@ -145,6 +170,8 @@ pub struct QueueConfig {
     /// A detection waits at most this long (s) for covering odometry; `≤ 0` waits forever
     /// (bounded by `max_pending`).
     pub max_wait_s: f64,
+    /// A late detection may be at most this far (s, in stamps) behind the last odometry.
+    pub max_latency_s: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -159,8 +186,11 @@ pub struct InputQueue {
     config: QueueConfig,
     last_odometry: Option<OdometrySample>,
     applied_ns: Option<i64>,
+    last_detection_ns: Option<i64>,
     pending: BTreeMap<(i64, u64), Pending>,
     seq: u64,
+    /// The motion applied over the last `max_latency_s`, for late detections.
+    history: VecDeque<(i64, i64, MotionInput)>,
 }
 
 /// Seconds between two nanosecond stamps, as the offline runner computes dt.
@@ -177,6 +207,47 @@ pub fn pose_delta(p0: [f64; 3], p1: [f64; 3]) -> (f64, f64) {
     (ds, dtheta)
 }
 
+/// `input` over the fraction `f` of its period.
+fn scale_input(input: &MotionInput, f: f64) -> MotionInput {
+    match *input {
+        MotionInput::Velocity {
+            v_mps,
+            omega_radps,
+            dt_s,
+        } => MotionInput::Velocity {
+            v_mps,
+            omega_radps,
+            dt_s: dt_s * f,
+        },
+        MotionInput::Odometry {
+            ds_m,
+            dtheta_rad,
+            dt_s,
+        } => MotionInput::Odometry {
+            ds_m: ds_m * f,
+            dtheta_rad: dtheta_rad * f,
+            dt_s: dt_s * f,
+        },
+    }
+}
+
+/// The sensor mount, in the robot frame at a later time, of a sensor mounted at `mount`
+/// on the robot at an earlier time, when the robot moved by `motion` (its later pose in the
+/// frame of its earlier pose) in between: `T_now_then ∘ mount` with `T_now_then = motion⁻¹`.
+pub fn mount_before_motion(mount: &SensorMount, motion: [f64; 3]) -> SensorMount {
+    let (s, c) = (-motion[2]).sin_cos();
+    // motion⁻¹ = (−R(−θ)·p, −θ); then compose with the mount.
+    let inv = [
+        -(c * motion[0] - s * motion[1]),
+        -(s * motion[0] + c * motion[1]),
+    ];
+    SensorMount {
+        x_m: inv[0] + c * mount.x_m - s * mount.y_m,
+        y_m: inv[1] + s * mount.x_m + c * mount.y_m,
+        yaw_rad: wrap_angle(mount.yaw_rad - motion[2]),
+    }
+}
+
 impl InputQueue {
     /// An empty queue (no time origin yet).
     pub fn new(mut config: QueueConfig) -> InputQueue {
@@ -185,8 +256,10 @@ impl InputQueue {
             config,
             last_odometry: None,
             applied_ns: None,
+            last_detection_ns: None,
             pending: BTreeMap::new(),
             seq: 0,
+            history: VecDeque::new(),
         }
     }
 
@@ -224,6 +297,11 @@ impl InputQueue {
 
     fn mark_applied(&mut self, stamp_ns: i64) {
         self.applied_ns = Some(self.applied_ns.map_or(stamp_ns, |a| a.max(stamp_ns)));
+    }
+
+    fn mark_detection(&mut self, stamp_ns: i64) {
+        self.mark_applied(stamp_ns);
+        self.last_detection_ns = Some(self.last_detection_ns.map_or(stamp_ns, |a| a.max(stamp_ns)));
     }
 
     /// The motion over `[a, b]` inside the interval from `o` to `s`.
@@ -290,7 +368,7 @@ impl InputQueue {
             None => {
                 // The time origin: nothing is known about the motion before it.
                 for p in due {
-                    self.mark_applied(p.batch.stamp_ns);
+                    self.mark_detection(p.batch.stamp_ns);
                     steps.push(Step::Update {
                         batch: p.batch,
                         release: Release::InOrder,
@@ -309,7 +387,7 @@ impl InputQueue {
                         });
                         cursor = t;
                     }
-                    self.mark_applied(t);
+                    self.mark_detection(t);
                     steps.push(Step::Update {
                         batch: p.batch,
                         release: Release::InOrder,
@@ -326,7 +404,51 @@ impl InputQueue {
         }
         self.mark_applied(sample.stamp_ns);
         self.last_odometry = Some(sample);
+        self.record_history(&steps, sample.stamp_ns);
         Ok(steps)
+    }
+
+    fn record_history(&mut self, steps: &[Step], now_ns: i64) {
+        for step in steps {
+            if let Step::Predict {
+                from_ns,
+                to_ns,
+                input,
+            } = step
+            {
+                self.history.push_back((*from_ns, *to_ns, *input));
+            }
+        }
+        let keep_ns = (self.config.max_latency_s.max(0.0) * 1e9) as i64;
+        while self
+            .history
+            .front()
+            .is_some_and(|&(_, to, _)| to < now_ns - keep_ns)
+        {
+            self.history.pop_front();
+        }
+    }
+
+    /// The robot's motion from `from_ns` to the last odometry, as its pose then in the frame
+    /// of its pose at `from_ns` (noise-free composition of the applied motion).
+    fn motion_since(&self, from_ns: i64) -> [f64; 3] {
+        let zero = MotionNoise {
+            v_mps: 0.0,
+            omega_radps: 0.0,
+        };
+        let mut pose = nalgebra::Vector3::zeros();
+        for &(a, b, input) in &self.history {
+            if b <= from_ns || b <= a {
+                continue;
+            }
+            let piece = if a >= from_ns {
+                input
+            } else {
+                scale_input(&input, (b - from_ns) as f64 / (b - a) as f64)
+            };
+            pose = propagate(&pose, &piece, &zero).pose;
+        }
+        [pose[0], pose[1], pose[2]]
     }
 
     fn take_pending_up_to(&mut self, stamp_ns: i64) -> Vec<Pending> {
@@ -343,23 +465,38 @@ impl InputQueue {
         batch: DetectionBatch,
         now_s: f64,
     ) -> Result<Vec<Step>, QueueError> {
-        if let Some(applied) = self.applied_ns {
-            if batch.stamp_ns < applied {
+        if let Some(last) = self.last_detection_ns {
+            if batch.stamp_ns < last {
                 return Err(QueueError::DetectionStampBackwards {
                     stamp_ns: batch.stamp_ns,
-                    applied_ns: applied,
+                    applied_ns: last,
                 });
             }
         }
-        let covered = self
-            .last_odometry
-            .is_some_and(|o| batch.stamp_ns <= o.stamp_ns);
-        if covered {
-            self.mark_applied(batch.stamp_ns);
-            return Ok(vec![Step::Update {
-                batch,
-                release: Release::InOrder,
-            }]);
+        if let Some(o) = self.last_odometry {
+            if batch.stamp_ns == o.stamp_ns {
+                self.mark_detection(batch.stamp_ns);
+                return Ok(vec![Step::Update {
+                    batch,
+                    release: Release::InOrder,
+                }]);
+            }
+            if batch.stamp_ns < o.stamp_ns {
+                if dt_between(batch.stamp_ns, o.stamp_ns) > self.config.max_latency_s {
+                    return Err(QueueError::DetectionTooOld {
+                        stamp_ns: batch.stamp_ns,
+                        odometry_ns: o.stamp_ns,
+                    });
+                }
+                let mut batch = batch;
+                let motion = self.motion_since(batch.stamp_ns);
+                batch.sensor.mount = mount_before_motion(&batch.sensor.mount, motion);
+                self.mark_detection(batch.stamp_ns);
+                return Ok(vec![Step::Update {
+                    batch,
+                    release: Release::Late,
+                }]);
+            }
         }
         self.seq += 1;
         self.pending.insert(
@@ -374,7 +511,7 @@ impl InputQueue {
             let Some((_, oldest)) = self.pending.pop_first() else {
                 break;
             };
-            self.mark_applied(oldest.batch.stamp_ns);
+            self.mark_detection(oldest.batch.stamp_ns);
             steps.push(Step::Update {
                 batch: oldest.batch,
                 release: Release::Overflow,
@@ -404,7 +541,7 @@ impl InputQueue {
         let due = std::mem::replace(&mut self.pending, later);
         due.into_values()
             .map(|p| {
-                self.mark_applied(p.batch.stamp_ns);
+                self.mark_detection(p.batch.stamp_ns);
                 Step::Update {
                     batch: p.batch,
                     release: Release::Timeout,
@@ -429,6 +566,7 @@ mod tests {
             model,
             max_pending: 1000,
             max_wait_s: 0.0,
+            max_latency_s: 1.0,
         }
     }
 
@@ -585,12 +723,63 @@ mod tests {
             q.push_odometry(odom(50, [0.0; 3], 0.0, 0.0)),
             Err(QueueError::OdometryStampNotIncreasing { .. })
         ));
+        // Exactly at the filter's time: applied at once.
+        assert_eq!(q.push_detections(det(100, 2), 0.0).unwrap().len(), 1);
+        // Older than the last applied detection: refused.
         assert!(matches!(
             q.push_detections(det(99, 1), 0.0),
             Err(QueueError::DetectionStampBackwards { .. })
         ));
-        // Exactly at the filter's time: applied at once.
-        assert_eq!(q.push_detections(det(100, 2), 0.0).unwrap().len(), 1);
+        // Late by more than max_latency_s behind the odometry: refused.
+        q.push_odometry(odom(1200, [0.0; 3], 0.0, 0.0)).unwrap();
+        assert!(matches!(
+            q.push_detections(det(150, 3), 0.0),
+            Err(QueueError::DetectionTooOld { .. })
+        ));
+    }
+
+    #[test]
+    fn late_detections_are_motion_compensated() {
+        let mut q = InputQueue::new(config(OdometrySource::Twist, MotionModelKind::Velocity));
+        q.push_odometry(odom(0, [0.0; 3], 0.0, 0.0)).unwrap();
+        q.push_odometry(odom(100, [0.0; 3], 1.0, 0.0)).unwrap();
+        let steps = q.push_detections(det(40, 1), 0.0).unwrap();
+        let [Step::Update { batch, release }] = &steps[..] else {
+            panic!("{steps:?}")
+        };
+        assert_eq!(*release, Release::Late);
+        // 60 ms at 1 m/s straight ahead since the stamp: the sensor was 6 cm behind.
+        let m = batch.sensor.mount;
+        assert!((m.x_m + 0.06).abs() < 1e-12 && m.y_m.abs() < 1e-12 && m.yaw_rad.abs() < 1e-12);
+        assert!(q.push_detections(det(30, 2), 0.0).is_err());
+    }
+
+    #[test]
+    fn moved_mount_sees_from_the_same_place() {
+        // Robot at p1, then p2 = p1 ∘ motion. The sensor at p1 ∘ mount must equal
+        // p2 ∘ mount_before_motion(mount, motion).
+        let compose = |a: [f64; 3], b: [f64; 3]| {
+            let (s, c) = a[2].sin_cos();
+            [
+                a[0] + c * b[0] - s * b[1],
+                a[1] + s * b[0] + c * b[1],
+                wrap_angle(a[2] + b[2]),
+            ]
+        };
+        let p1 = [1.0, -2.0, 0.7];
+        let motion = [0.3, 0.1, -0.4];
+        let mount = SensorMount {
+            x_m: 0.2,
+            y_m: -0.05,
+            yaw_rad: 0.3,
+        };
+        let p2 = compose(p1, motion);
+        let m2 = mount_before_motion(&mount, motion);
+        let a = compose(p1, [mount.x_m, mount.y_m, mount.yaw_rad]);
+        let b = compose(p2, [m2.x_m, m2.y_m, m2.yaw_rad]);
+        for k in 0..3 {
+            assert!((a[k] - b[k]).abs() < 1e-12, "{a:?} {b:?}");
+        }
     }
 
     #[test]

@@ -400,18 +400,23 @@ impl Shell<'_> {
                 self.publish_failed(topics::PATH, e);
             }
         }
-        if self.core.map_dirty
-            && (self.wanted(&self.topics.state) || self.wanted(&self.topics.landmarks))
-            && (force || self.map_throttle.ready(now))
-        {
-            let (markers, state) = self.core.map_outputs(stamp);
-            if let Err(e) = self.out.landmarks.publish(markers) {
-                self.publish_failed(topics::LANDMARKS, e);
+        // One throttle for both map outputs: each goes out when due and listened to.
+        let markers_due = self.core.markers_dirty && self.wanted(&self.topics.landmarks);
+        let state_due = self.core.state_dirty && self.wanted(&self.topics.state);
+        if (markers_due || state_due) && (force || self.map_throttle.ready(now)) {
+            if markers_due {
+                let markers = self.core.markers_output(stamp);
+                if let Err(e) = self.out.landmarks.publish(markers) {
+                    self.publish_failed(topics::LANDMARKS, e);
+                }
             }
-            if let Err(e) = self.out.state.publish(state) {
-                self.publish_failed(topics::STATE, e);
-            } else {
-                self.published_state_ns = Some(stamp.to_nanos());
+            if state_due {
+                let state = self.core.state_output(stamp);
+                if let Err(e) = self.out.state.publish(state) {
+                    self.publish_failed(topics::STATE, e);
+                } else {
+                    self.published_state_ns = Some(stamp.to_nanos());
+                }
             }
         }
     }

@@ -57,6 +57,10 @@ pub struct NodeParams {
     /// A detection waits at most this long (s, wall clock) for odometry covering its stamp,
     /// then is applied at the current estimate; 0 = wait for odometry indefinitely.
     pub max_detection_wait_s: f64,
+    /// A detection arriving after odometry stamped later than it (detector latency) is
+    /// applied with motion compensation if it is at most this far (s, in stamps) behind the
+    /// last odometry, dropped otherwise.
+    pub max_detection_latency_s: f64,
     /// History depth of the `odom` subscription (reliable, volatile).
     pub odom_qos_depth: usize,
     /// History depth of the `landmark_detections` subscription (reliable, volatile).
@@ -86,6 +90,7 @@ impl Default for NodeParams {
             max_detections_per_message: 10_000,
             max_pending_detections: 100,
             max_detection_wait_s: 1.0,
+            max_detection_latency_s: 1.0,
             odom_qos_depth: 1000,
             detections_qos_depth: 100,
             diagnostics_period_s: 10.0,
@@ -135,6 +140,7 @@ impl NodeParams {
             ("map_publish_rate_hz", self.map_publish_rate_hz),
             ("path_publish_rate_hz", self.path_publish_rate_hz),
             ("max_detection_wait_s", self.max_detection_wait_s),
+            ("max_detection_latency_s", self.max_detection_latency_s),
             ("diagnostics_period_s", self.diagnostics_period_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
