@@ -110,7 +110,11 @@ async fn lab_yard_over_dds_equals_the_offline_run() {
     // Both filters saw every input once, in order.
     for node in &outcome.slam_nodes {
         assert_eq!(node.counters.odometry_accepted, 129, "{}", node.node);
-        assert_eq!(node.counters.detection_messages_applied, 32, "{}", node.node);
+        assert_eq!(
+            node.counters.detection_messages_applied, 32,
+            "{}",
+            node.node
+        );
         assert_eq!(node.counters.detections_applied, outcome.sim.detections);
     }
     // EKF-SLAM beats the baseline on the lab yard (issue 2's table).
@@ -126,7 +130,10 @@ async fn course_default_over_dds_equals_the_offline_run() {
     }
     let cfg = DemoConfig::new("course_default", 172).unwrap();
     let outcome = demo(cfg).await;
-    assert_same(&outcome, &offline("course_default", outcome.monte_carlo.base_seed));
+    assert_same(
+        &outcome,
+        &offline("course_default", outcome.monte_carlo.base_seed),
+    );
     assert_eq!(outcome.sim.steps, 800);
 }
 
@@ -156,9 +163,14 @@ async fn remapped_topics_carry_the_same_run() {
         return;
     }
     let mut cfg = DemoConfig::new("lab_yard", 174).unwrap();
-    cfg.ros_args = ["-r", "odom:=wheel/odom", "-r", "landmark_detections:=/fiducials"]
-        .map(String::from)
-        .to_vec();
+    cfg.ros_args = [
+        "-r",
+        "odom:=wheel/odom",
+        "-r",
+        "landmark_detections:=/fiducials",
+    ]
+    .map(String::from)
+    .to_vec();
     let outcome = demo(cfg).await;
     assert_eq!(outcome.slam_nodes[0].topics.odom, "/wheel/odom");
     assert_eq!(outcome.slam_nodes[0].topics.detections, "/fiducials");

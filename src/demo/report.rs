@@ -95,8 +95,7 @@ fn single_run_stats(
         landmarks_total,
         nees_mean: (!defined.is_empty())
             .then(|| defined.iter().sum::<f64>() / defined.len() as f64),
-        nees_in_band_fraction: (!defined.is_empty())
-            .then(|| inside as f64 / defined.len() as f64),
+        nees_in_band_fraction: (!defined.is_empty()).then(|| inside as f64 / defined.len() as f64),
         nees_steps: defined.len(),
         finals: vec![FinalMetrics::of(run, seed)],
         first_run_closure: run.loop_closure,

@@ -37,7 +37,7 @@ Parameters (ROS 2 YAML `sim_node: ros__parameters:`, e.g. config/sim_node.yaml, 
   flow_control.window_steps / .timeout_s                                     [20 / 10.0]
   linger_s, exit_when_done                                                   [1.0, false]
   evaluate, evaluator.namespaces                                             [true, [\"\"]]
-The options below override the parameters of the same name.
+The options above override the parameters of the same name.
 
 Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE (LOCALHOST = loopback only).
 
@@ -104,8 +104,8 @@ fn main() -> ExitCode {
     match runtime.block_on(run(args, cli)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            // The logger (stderr, ROS console format) is installed first thing in `run`.
             log::error!("{e}");
-            eprintln!("sim_node: {e}");
             ExitCode::FAILURE
         }
     }
@@ -173,12 +173,18 @@ async fn run(args: RosArgs, cli: Cli) -> Result<(), Box<dyn std::error::Error>> 
             );
             setup.args = args.clone();
             setup.log_level = args.log_level;
+            setup.log_summary = false; // printed below, on stdout
             setup.drain_timeout = Duration::from_secs_f64(config.flow_control.timeout_s.max(1.0));
             let done = wait_true(done_rx.clone());
             let stop = wait_true(stop_rx.clone());
             evaluators.push(tokio::spawn(async move {
                 let r = run_evaluator_node(&context, setup, done, stop).await;
                 drop(context);
+                // The final line as soon as the evaluation is complete (the node itself
+                // keeps running until SIGINT unless exit_when_done).
+                if let Ok(outcome) = &r {
+                    println!("{}", summary_line(outcome));
+                }
                 r
             }));
         }
@@ -206,9 +212,9 @@ async fn run(args: RosArgs, cli: Cli) -> Result<(), Box<dyn std::error::Error>> 
     done_task.abort();
     for e in evaluators {
         match e.await {
-            Ok(Ok(outcome)) => println!("{}", summary_line(&outcome)),
-            Ok(Err(err)) => eprintln!("sim_node: evaluator: {err}"),
-            Err(err) => eprintln!("sim_node: evaluator task: {err}"),
+            Ok(Ok(_)) => {}
+            Ok(Err(err)) => log::error!("evaluator: {err}"),
+            Err(err) => log::error!("evaluator task: {err}"),
         }
     }
     drop(sim_context);

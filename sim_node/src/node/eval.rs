@@ -686,7 +686,9 @@ fn evaluation_msg(step: &EvaluatedStep, clock: StepClock, frame: &str) -> Evalua
 }
 
 /// Runs the evaluator node until every step is evaluated, or `sim_done` resolved and
-/// `drain_timeout` passed without the remaining states, or `stop` resolves.
+/// `drain_timeout` passed without further estimates (the remaining steps are then evaluated
+/// with the last estimate held), or `stop` resolves (the outcome then has only the steps
+/// evaluated so far).
 pub async fn run_evaluator_node(
     context: &Context,
     setup: EvaluatorSetup,
@@ -814,6 +816,7 @@ pub async fn run_evaluator_node(
         }
     }
     report(&assembler, None);
+    let mut stopped = false;
     {
         let state_stream = states.async_stream();
         let pose_stream = poses.async_stream();
@@ -829,7 +832,10 @@ pub async fn run_evaluator_node(
             };
             let finalized = tokio::select! {
                 biased;
-                _ = &mut stop => break,
+                _ = &mut stop => {
+                    stopped = true;
+                    break;
+                }
                 sample = state_stream.next() => match sample {
                     Some(Ok((state, _))) => {
                         states_received += 1;
@@ -882,9 +888,11 @@ pub async fn run_evaluator_node(
             }
         }
     }
-    for step in assembler.finish() {
-        publish(&step);
-        all.push(step);
+    if !stopped {
+        for step in assembler.finish() {
+            publish(&step);
+            all.push(step);
+        }
     }
     report(&assembler, all.last().map(|s| s.row));
     let anomalies = assembler.anomalies();
