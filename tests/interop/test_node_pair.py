@@ -15,6 +15,7 @@ for 2 subscribers, slam_node and this observer), then each test checks one aspec
 recording. The last test stops the nodes with SIGINT and checks they leave cleanly.
 """
 import math
+import time
 
 import numpy as np
 import pytest
@@ -56,6 +57,13 @@ LATCHED = {f"{NS}/ground_truth/landmarks"}
 def msg_type(path):
     mod, name = path.rsplit(".", 1)
     return getattr(__import__(mod, fromlist=[name]), name)
+
+
+def msg_stamp(m):
+    """Stamp (ns) of a message, or of the first marker of a MarkerArray (-1 if empty)."""
+    if hasattr(m, "header"):
+        return stamp_ns(m.header.stamp)
+    return stamp_ns(m.markers[0].header.stamp) if m.markers else -1
 
 
 def load_scenario():
@@ -106,6 +114,8 @@ class PairRun:
         for topic in (f"{NS}/slam/pose", f"{NS}/slam/path", f"{NS}/slam/state",
                       f"{NS}/slam/landmarks"):
             self.wait_pub(topic)
+        self.node_seen = {}  # node -> s after the simulator's start when rclpy first saw it
+        self.t_sim = time.monotonic()
         self.sim = self.launcher.start("sim_node", ros_args=[
             *remap, "--params-file", CONFIG_DIR / "sim_node.yaml", "-p", f"scenario:={SCENARIO}",
             "-p", f"speed:={SPEED}", "-p", "min_subscribers:=2"])
@@ -129,13 +139,34 @@ class PairRun:
         self.graph_after = self.peer.topic_types()
 
     def _snapshot(self):
-        if self.graph is None and len(self.rec[f"{NS}/odom"]) >= self.steps // 2:
-            node = self.peer.node
+        node = self.peer.node
+        names = node.get_node_names_and_namespaces()
+        for n in ("slam_node", "sim_node", "evaluator"):
+            if n not in self.node_seen and (n, NS) in names:
+                self.node_seen[n] = time.monotonic() - self.t_sim
+        done = len(self.rec[f"{NS}/odom"])
+        if self.graph is None and (done >= 3 * self.steps // 4 or (
+                done >= self.steps // 4 and len(self.node_seen) == 3)):
             self.graph = self.peer.topic_types()
             self.publishers = {t: node.get_publishers_info_by_topic(t) for t in self.graph}
             self.nodes = set(node.get_node_names_and_namespaces())
             self.echo = self._echo_all()
+            self._late_map_mid_run()
         return True
+
+    def _late_map_mid_run(self):
+        """Transient-local subscriptions (depth 100) to the latched map, created mid-run: all
+        they should get from before their creation is the one latest sample."""
+        from ekf_slam_msgs.msg import SlamState
+        from visualization_msgs.msg import MarkerArray
+
+        self.mid_latest = {t: self._latest(t) for t in (f"{NS}/slam/state",
+                                                        f"{NS}/slam/landmarks")}
+        self.mid_late = {
+            f"{NS}/slam/state": self.peer.record(SlamState, f"{NS}/slam/state", qos_latched(100)),
+            f"{NS}/slam/landmarks": self.peer.record(MarkerArray, f"{NS}/slam/landmarks",
+                                                    qos_latched(100)),
+        }
 
     def _echo_all(self):
         """Like `ros2 topic echo` on every advertised topic: the type from the graph, the
@@ -168,8 +199,7 @@ class PairRun:
         return True
 
     def _latest(self, topic):
-        msgs = self.rec[topic].msgs
-        return max((stamp_ns(m.header.stamp) for m in msgs), default=-1)
+        return max((msg_stamp(m) for m in self.rec[topic].msgs), default=-1)
 
     def wait_pub(self, topic, timeout=30):
         wait_until(lambda: self._alive() and self.peer.node.count_publishers(topic) > 0,
@@ -263,7 +293,8 @@ def test_publishers_are_our_nodes(run):
                 problems.append(f"{topic}: {i.node_name} publishes {i.topic_type}")
     for n in ("slam_node", "sim_node", "evaluator"):
         if (n, NS) not in run.nodes:
-            problems.append(f"node {NS}/{n} not in the graph ({sorted(run.nodes)})")
+            problems.append(f"node {NS}/{n} not in the graph ({sorted(run.nodes)}); first seen "
+                            f"{run.node_seen.get(n, 'never')} s after sim_node started")
     assert not problems, fail_with(run, "\n".join(problems))
 
 
@@ -355,19 +386,50 @@ def test_ground_truth_landmarks_late_subscriber(run):
     assert all(k.header.frame_id == "map" for k in m.markers)
 
 
-def test_slam_map_late_subscriber(run):
-    """The latest map (slam/landmarks, slam/state) is latched for late subscribers too."""
+def late_map(run):
+    """Late transient-local subscriptions (depth 100) on slam/landmarks and slam/state, once."""
     from ekf_slam_msgs.msg import SlamState
     from visualization_msgs.msg import MarkerArray
 
-    markers = run.peer.record(MarkerArray, f"{NS}/slam/landmarks", qos_latched(1))
-    state = run.peer.record(SlamState, f"{NS}/slam/state", qos_latched(1))
-    wait_until(lambda: len(markers) > 0 and len(state) > 0, 15,
-               "the latched slam/landmarks and slam/state", on_timeout=run.describe)
-    assert stamp_ns(state.last.header.stamp) == run.final_ns
-    assert sorted(state.last.landmark_ids) == sorted(run.truth_landmarks)
-    means = [k for k in markers.last.markers if k.ns == "landmark_means"]
+    if not hasattr(run, "late_map"):
+        markers = run.peer.record(MarkerArray, f"{NS}/slam/landmarks", qos_latched(100))
+        state = run.peer.record(SlamState, f"{NS}/slam/state", qos_latched(100))
+        wait_until(lambda: any(stamp_ns(m.header.stamp) == run.final_ns for m in state.msgs)
+                   and any(stamp_ns(k.header.stamp) == run.final_ns
+                           for m in markers.msgs for k in m.markers), 15,
+                   "the latched final slam/landmarks and slam/state", on_timeout=run.describe)
+        time.sleep(0.5)  # anything else the writers replay arrives within this
+        run.late_map = (markers, state)
+    return run.late_map
+
+
+def test_slam_map_late_subscriber(run):
+    """The latest map (slam/landmarks, slam/state) is latched for late subscribers too."""
+    markers, state = late_map(run)
+    final = [m for m in state.msgs if stamp_ns(m.header.stamp) == run.final_ns][-1]
+    assert sorted(final.landmark_ids) == sorted(run.truth_landmarks)
+    m = [m for m in markers.msgs if any(stamp_ns(k.header.stamp) == run.final_ns
+                                        for k in m.markers)][-1]
+    means = [k for k in m.markers if k.ns == "landmark_means"]
     assert means and len(means[0].points) == len(run.truth_landmarks)
+    # The newest sample comes last, so a keep-last-1 subscriber (RViz) ends on the final map.
+    assert stamp_ns(state.last.header.stamp) == run.final_ns
+
+
+@known_issue("slam_node's latched slam/state and slam/landmarks (reliable, transient local, "
+             "keep last 1) replay every sample of the last few seconds (7-12 in our runs) to a "
+             "late subscriber, "
+             "not only the last one: with 1000 landmarks that is megabytes per joining RViz")
+def test_latched_map_replays_only_the_last_sample(run):
+    """A subscriber that joins while the map is being published gets, of what was published
+    before it joined, only the latest sample (keep last 1)."""
+    problems = []
+    for topic, rec in run.mid_late.items():
+        before = [msg_stamp(m) / 1e9 for m in rec.msgs if 0 <= msg_stamp(m) <= run.mid_latest[topic]]
+        if len(before) > 1:
+            problems.append(f"{topic}: {len(before)} samples from before the subscription "
+                            f"(stamps {before})")
+    assert not problems, "\n".join(problems)
 
 
 def test_clock(run):
