@@ -458,6 +458,15 @@ impl Shell<'_> {
     }
 }
 
+/// A parameter value as it is written in a params file (`odometry_only`, `pose_delta`).
+fn param_text<T: Serialize>(v: &T) -> String {
+    match serde_yaml_ng::to_value(v) {
+        Ok(Value::String(s)) => s,
+        Ok(other) => format!("{other:?}"),
+        Err(e) => format!("<{e}>"),
+    }
+}
+
 /// Runs the node on `context` until `shutdown` completes; returns the final state.
 ///
 /// The parameters come from the built-in defaults, [`SlamNodeOptions::params`], then
@@ -542,12 +551,12 @@ pub async fn run_slam_node(
         rosout.warn(w);
     }
     rosout.info(&format!(
-        "{fqn}: {:?} filter ({:?} model, {:?} association), odometry from {:?} on {}, \
+        "{fqn}: {} filter ({} model, {} association), odometry from {} on {}, \
          detections on {}, publishing {}, {}, {}, {}{}",
-        settings.filter.mode,
-        settings.filter.motion_model,
-        settings.filter.association,
-        n.odometry_source,
+        param_text(&settings.filter.mode),
+        param_text(&settings.filter.motion_model),
+        param_text(&settings.filter.association),
+        param_text(&n.odometry_source),
         topics.odom,
         topics.detections,
         topics.pose,
