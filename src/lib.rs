@@ -12,6 +12,8 @@
 //! * [`experiments`] — the handout's Questions 1–3 and their markdown report;
 //! * [`bench`](mod@bench) — timings of prediction, scan update and the reference pass.
 //! * [`demo`] — `ekf-slam demo`: the ROS 2 nodes in one process over DDS;
+//! * [`bearing_only_report`] — Question 4: bearing-only SLAM, the three undelayed
+//!   initialization methods over Monte Carlo, `docs/bearing_only.md`.
 //!
 //! ```no_run
 //! use ekf_slam::{monte_carlo, report::RunReport, scenario::Scenario};
@@ -22,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod adapter;
+pub mod bearing_only_report;
 pub mod bench;
 pub mod demo;
 pub mod experiments;

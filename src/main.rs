@@ -22,6 +22,9 @@ enum Command {
     Experiments(cli::ExperimentsArgs),
     /// Time one prediction, one scan update and the reference pass against map size.
     Bench(cli::BenchArgs),
+    /// Question 4: bearing-only SLAM, three undelayed initializations over Monte Carlo;
+    /// writes docs/bearing_only.md and its figures.
+    BearingOnly(ekf_slam::bearing_only_report::BearingOnlyArgs),
     /// Run the simulator, EKF-SLAM and the baseline as ROS 2 nodes over DDS (loopback).
     Demo(ekf_slam::demo::DemoArgs),
 }
@@ -32,5 +35,11 @@ fn main() -> anyhow::Result<()> {
         Command::Experiments(args) => cli::experiments(args),
         Command::Bench(args) => cli::bench(args),
         Command::Demo(args) => ekf_slam::demo::main(args),
+        Command::BearingOnly(args) => {
+            for p in ekf_slam::bearing_only_report::generate(&args)? {
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
     }
 }

@@ -5,7 +5,7 @@
 //! Only the body-frame bearing is fused: `ν = wrap(b − h_b(x_r, L))`, a 1-D innovation with
 //! `R = σ_b²` and the sparse Jacobian `[∂h_b/∂x_r, 0 … ∂h_b/∂L … 0]` (the bearing row of the
 //! range/bearing model, or [`super::inverse_depth::predict_bearing`]). All rows of a scan
-//! go into one batched correction ([`EkfSlam::joint_update`]).
+//! go into one batched correction (`EkfSlam::joint_update`, Joseph form).
 //!
 //! # Initialization (first sighting of an ID)
 //! For every hypothesis `(s_j, σ_j)` of [`super::geometric_series`] the landmark is placed
@@ -60,7 +60,12 @@
 //! # Pruning
 //! After the correction, a hypothesis with `Λ_j < τ/N` (N live hypotheses of its landmark)
 //! is removed with its rows and columns of `P` (marginalisation, O(n²) moves); the most
-//! likely one is never pruned. When one is left it becomes an ordinary landmark. An
+//! likely one is never pruned. Hypotheses of one landmark that have converged onto each
+//! other (FIS corrects all of them, so two can end at the same point and then explain every
+//! bearing equally, which would keep both forever) are merged: when each lies within 1σ of
+//! the other, `(L_i − L_k)ᵀ P_ii⁻¹ (L_i − L_k) < 1` and the same with `P_kk`, the lighter one
+//! is removed and its weight added to the heavier one (mixture reduction).
+//! When one is left it becomes an ordinary landmark. An
 //! inverse-depth feature becomes a Euclidean landmark when its linearity index falls below
 //! the threshold.
 
@@ -93,6 +98,9 @@ pub const CONFIDENTLY_VISIBLE: f64 = 0.95;
 pub const LIKELIHOOD_FLOOR: f64 = 1e-12;
 /// Smallest FIS share: `R_j = R/ρ_j` stays finite.
 const MIN_SHARE: f64 = 1e-12;
+/// Two hypotheses of a landmark closer than this squared Mahalanobis distance under each
+/// one's own covariance are merged.
+pub const MERGE_DISTANCE_SQ: f64 = 1.0;
 
 /// Checks one bearing. NaN, ±∞ and values outside [−π, π] are refused.
 pub fn validate_bearing(bearing_rad: f64) -> Result<(), BearingOnlyError> {
@@ -526,19 +534,32 @@ impl EkfSlam {
     }
 
     /// Removes every hypothesis with `Λ_j < τ/N` (never a landmark's most likely one),
-    /// renormalizes the survivors, and turns a lone survivor into an ordinary landmark.
+    /// merges hypotheses that have converged onto each other, renormalizes the survivors,
+    /// and turns a lone survivor into an ordinary landmark.
     fn prune_hypotheses(&mut self, tau: f64) {
         let index = StateIndex::build(&self.slots);
         let mut doomed: Vec<usize> = Vec::new();
         for group in index.groups.values() {
-            let lw: Vec<f64> = group.iter().map(|&k| log_weight(&self.slots[k])).collect();
+            let mut lw: Vec<f64> = group.iter().map(|&k| log_weight(&self.slots[k])).collect();
             let best = (0..group.len())
                 .max_by(|&a, &b| lw[a].total_cmp(&lw[b]))
                 .expect("non-empty");
             let threshold = (tau / group.len() as f64).ln();
-            let keep: Vec<bool> = (0..group.len())
+            let mut keep: Vec<bool> = (0..group.len())
                 .map(|j| j == best || lw[j] >= threshold)
                 .collect();
+            // Merge, heaviest first: a lighter survivor within 1σ of a heavier one joins it.
+            let mut order: Vec<usize> = (0..group.len()).filter(|&j| keep[j]).collect();
+            order.sort_by(|&a, &b| lw[b].total_cmp(&lw[a]));
+            for (n, &light) in order.iter().enumerate() {
+                if let Some(&heavy) = order[..n]
+                    .iter()
+                    .find(|&&h| keep[h] && self.coincide(group[h], group[light]))
+                {
+                    keep[light] = false;
+                    lw[heavy] = log_sum_exp(&[lw[heavy], lw[light]]);
+                }
+            }
             let kept: Vec<f64> = (0..group.len())
                 .filter(|&j| keep[j])
                 .map(|j| lw[j])
@@ -565,6 +586,21 @@ impl EkfSlam {
                 self.by_id.insert(id, k);
             }
         }
+    }
+
+    /// Two 2-D features each within 1σ (squared Mahalanobis < [`MERGE_DISTANCE_SQ`]) of the
+    /// other under its own marginal covariance.
+    fn coincide(&self, a: usize, b: usize) -> bool {
+        let (oa, ob) = (self.slots[a].offset, self.slots[b].offset);
+        let d = Vector2::new(
+            self.mean[oa] - self.mean[ob],
+            self.mean[oa + 1] - self.mean[ob + 1],
+        );
+        [oa, ob].iter().all(|&o| {
+            Matrix2::from_fn(|i, j| self.cov.get(o + i, o + j))
+                .try_inverse()
+                .is_some_and(|inv| (d.transpose() * inv * d)[(0, 0)] < MERGE_DISTANCE_SQ)
+        })
     }
 
     /// Replaces every inverse-depth feature whose linearity index is below `threshold` by

@@ -24,6 +24,8 @@ fn config(method: BearingOnlyMethod) -> FilterConfig {
         mahalanobis_threshold: 9.0,
         sensor_mount: SensorMountConfig::default(),
         mode: FilterMode::Slam,
+        jacobians: crate::config::JacobianPoint::Standard,
+        update_iterations: 1,
         measurement: MeasurementKind::BearingOnly,
         bearing_only: BearingOnlyConfig {
             method,
@@ -591,4 +593,27 @@ fn a_landmark_missing_from_the_previous_scan_is_not_near() {
     );
     assert!((w.iter().map(|x| x.1).sum::<f64>() - 1.0).abs() < 1e-12);
     assert_consistent(&f);
+}
+
+#[test]
+fn hypotheses_that_converged_onto_each_other_are_merged() {
+    let mut f = EkfSlam::new(&config(BearingOnlyMethod::Federated), [0.0; 3]).unwrap();
+    f.update(&[sighting([0.0; 3], [3.0, 1.0], 0)]).unwrap();
+    // Move hypothesis 2 onto hypothesis 1 (well within 1σ of it), weights 0.2 / 0.5 / 0.3.
+    let (o1, o2) = (f.slots[1].offset, f.slots[2].offset);
+    f.mean[o2] = f.mean[o1] + 0.01;
+    f.mean[o2 + 1] = f.mean[o1 + 1];
+    for (k, w) in [(0, 0.2), (1, 0.5), (2, 0.3f64)] {
+        if let FeatureKind::Hypothesis(h) = &mut f.slots[k].kind {
+            h.log_weight = w.ln();
+        }
+    }
+    f.prune_hypotheses(1e-3);
+    assert_consistent(&f);
+    let w = group_weights(&f, 0);
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert_eq!(w[0].0, 0);
+    assert!((w[0].1 - 0.2).abs() < 1e-12);
+    assert_eq!(w[1].0, 1);
+    assert!((w[1].1 - 0.8).abs() < 1e-12);
 }
