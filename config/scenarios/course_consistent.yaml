@@ -14,8 +14,6 @@ simulation:
   initial_pose: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }
   dt_s: 0.1
   duration_s: 80.0
-  # The course simulator moves the truth with the same Euler step as its filter's model.
-  truth_motion: euler
   controls:
     constant: { v_mps: 1.0, omega_radps: 0.1 }   # calc_input: circle of radius 10 m, 62.8 s per loop
   odometry_noise_std: { v_mps: 0.1, omega_radps: 0.017453292519943295 }
@@ -33,7 +31,13 @@ simulation:
     range_bias_m: 0.0
     bearing_bias_rad: 0.0
 filter:   # = simulation noise
-  motion_model: velocity
+  # The lab's midpoint model follows the true arcs to second order; the course's Euler
+  # velocity model (x += v dt cos θ) leaves v·dt·ω·dt/2 unmodelled per step and is
+  # inconsistent here (docs/experiments.md, tests/consistency.rs).
+  motion_model: odometry
+  # Iterated EKF: relinearising h removes most of the linearisation error of 5° bearings
+  # at up to 10 m, the other source of overconfidence on this scenario.
+  update_iterations: 3
   motion_noise_std: { v_mps: 0.1, omega_radps: 0.017453292519943295 }
   observation_noise_std: { range_m: 0.1, bearing_rad: 0.08726646259971647 }
   initial_pose_std: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }

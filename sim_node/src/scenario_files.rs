@@ -119,7 +119,14 @@ fn filter_sections_are_well_formed() {
             "association",
             "mahalanobis_threshold",
         ];
-        let optional = ["sensor_mount", "mode", "measurement", "bearing_only"];
+        let optional = [
+            "sensor_mount",
+            "mode",
+            "measurement",
+            "bearing_only",
+            "jacobians",
+            "update_iterations",
+        ];
         for k in f.keys().map(|k| k.as_str().unwrap()) {
             assert!(
                 required.contains(&k) || optional.contains(&k),

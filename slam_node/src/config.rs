@@ -33,6 +33,21 @@ pub enum AssociationMode {
     Jcbb,
 }
 
+/// Where the EKF evaluates its Jacobians.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianPoint {
+    /// At the latest estimates (the textbook EKF, the course code).
+    #[default]
+    Standard,
+    /// First-Estimates Jacobian EKF (Huang, Mourikis, Roumeliotis 2008): the propagation
+    /// Jacobian uses successive *prior* robot positions and the observation Jacobians use
+    /// each landmark's first estimate, so the linearised system keeps the three
+    /// unobservable directions of SLAM (global x, y, heading) and does not gain spurious
+    /// heading information: the standard EKF's main source of overconfidence.
+    FirstEstimates,
+}
+
 /// Whether re-observations correct the state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -103,6 +118,10 @@ pub struct SensorMountConfig {
     pub yaw_rad: f64,
 }
 
+fn default_update_iterations() -> u32 {
+    1
+}
+
 fn default_threshold() -> f64 {
     9.0
 }
@@ -132,6 +151,14 @@ pub struct FilterConfig {
     /// SLAM or the odometry-only baseline.
     #[serde(default)]
     pub mode: FilterMode,
+    /// Linearisation points of the Jacobians.
+    #[serde(default)]
+    pub jacobians: JacobianPoint,
+    /// Gauss–Newton iterations of the range/bearing correction (iterated EKF); 1 is the
+    /// plain EKF. Relinearising `h` about the iterate removes most of the linearisation
+    /// error of long-range, high-bearing-noise observations.
+    #[serde(default = "default_update_iterations")]
+    pub update_iterations: u32,
     /// Range/bearing or bearing-only correction.
     #[serde(default)]
     pub measurement: MeasurementKind,
@@ -203,6 +230,12 @@ impl FilterConfig {
                     "filter.{key} must be > 0: a noiseless sensor makes S singular"
                 ));
             }
+        }
+        if !(1..=50).contains(&self.update_iterations) {
+            return Err(format!(
+                "filter.update_iterations must be in 1..=50, got {}",
+                self.update_iterations
+            ));
         }
         if !(self.mahalanobis_threshold.is_finite() && self.mahalanobis_threshold > 0.0) {
             return Err(format!(

@@ -15,7 +15,8 @@ use crate::angle::wrap_angle;
 use crate::association::{ScanAssociationState, UnknownDecision};
 use crate::bearing_only::FeatureKind;
 use crate::config::{
-    AssociationMode, FilterConfig, FilterMode, MeasurementKind, ObservationNoiseStd,
+    AssociationMode, FilterConfig, FilterMode, JacobianPoint, MeasurementKind,
+    ObservationNoiseStd,
 };
 use crate::covariance::JointCovariance;
 use crate::initialization::inverse_observation;
@@ -206,6 +207,10 @@ pub struct EkfSlam {
     pub(crate) association: ScanAssociationState,
     /// Tentative landmarks.
     pub(crate) map_manager: crate::map_management::MapManager,
+    /// First-estimates Jacobians: the robot position of the latest prior `x̂_{k|k−1}`.
+    prior_position: Vector2<f64>,
+    /// First-estimates Jacobians: each point landmark's position when it was placed.
+    first_estimates: HashMap<u32, Vector2<f64>>,
 }
 
 /// Capacity reserved up front, in landmarks: avoids the first few reallocations.
@@ -242,6 +247,8 @@ impl EkfSlam {
             bearing_only: Default::default(),
             association: ScanAssociationState::new(config),
             map_manager: crate::map_management::MapManager::new(config),
+            prior_position: Vector2::new(initial_pose[0], initial_pose[1]),
+            first_estimates: HashMap::new(),
         })
     }
 
@@ -352,6 +359,9 @@ impl EkfSlam {
     /// Removes slot `k` and its rows/columns; re-indexes the later points.
     pub(crate) fn remove_slot(&mut self, k: usize) -> Slot {
         let slot = self.slots.remove(k);
+        if slot.kind.is_point() {
+            self.first_estimates.remove(&slot.id);
+        }
         let dim = slot.kind.dim();
         self.cov.remove(slot.offset, dim);
         self.mean.drain(slot.offset..slot.offset + dim);
@@ -371,7 +381,14 @@ impl EkfSlam {
     /// [`JointCovariance`]), so a prediction costs O(1).
     pub fn predict(&mut self, input: &MotionInput) -> Result<(), FilterError> {
         input.validate().map_err(FilterError::InvalidInput)?;
-        let step = propagate(&self.pose_vec(), input, &self.config.motion_noise());
+        let mut step = propagate(&self.pose_vec(), input, &self.config.motion_noise());
+        if self.config.jacobians == JacobianPoint::FirstEstimates {
+            // Φ = [[1, 0, −(ŷ_{k+1|k} − ŷ_{k|k−1})], [0, 1, x̂_{k+1|k} − x̂_{k|k−1}], [0, 0, 1]]:
+            // the standard F has the posterior x̂_{k|k} where FEJ keeps the prior x̂_{k|k−1}.
+            step.f[(0, 2)] = -(step.pose[1] - self.prior_position.y);
+            step.f[(1, 2)] = step.pose[0] - self.prior_position.x;
+        }
+        self.prior_position = Vector2::new(step.pose[0], step.pose[1]);
         self.cov.apply_robot_motion(&step.f, &step.q_pose);
         self.mean[0] = step.pose[0];
         self.mean[1] = step.pose[1];
@@ -439,14 +456,25 @@ impl EkfSlam {
                 o.range_m - pred.range_m,
                 wrap_angle(o.bearing_rad - pred.bearing_rad),
             ]);
+            // FEJ: H at the robot prior (the current mean) and the landmark's first estimate.
+            let jac = match self.first_estimates.get(&id) {
+                Some(first) if self.config.jacobians == JacobianPoint::FirstEstimates => {
+                    predict(&pose, first, &sensor.mount).unwrap_or(pred)
+                }
+                _ => pred,
+            };
             blocks.push(RowBlock {
                 slot: *slot,
-                h_robot: DMatrix::from_iterator(2, 3, pred.h_robot.iter().copied()),
-                h_landmark: DMatrix::from_iterator(2, 2, pred.h_landmark.iter().copied()),
+                h_robot: DMatrix::from_iterator(2, 3, jac.h_robot.iter().copied()),
+                h_landmark: DMatrix::from_iterator(2, 2, jac.h_landmark.iter().copied()),
                 innovation: nu,
                 r: DMatrix::from_iterator(2, 2, r.iter().copied()),
             });
             fused.push((i, id));
+        }
+        if self.config.update_iterations > 1 && !blocks.is_empty() {
+            let z: Vec<&Observation> = fused.iter().map(|&(i, _)| &observations[i]).collect();
+            self.iterate_linearisation(&mut blocks, &z, &sensor.mount)?;
         }
         let nis = if blocks.is_empty() {
             None
@@ -575,6 +603,7 @@ impl EkfSlam {
             .push(&cross, &DMatrix::from_iterator(2, 2, block.iter().copied()));
         self.mean.push(inv.landmark.x);
         self.mean.push(inv.landmark.y);
+        self.first_estimates.insert(id, inv.landmark);
         self.by_id.insert(id, self.slots.len());
         self.slots.push(Slot {
             id,
@@ -582,6 +611,83 @@ impl EkfSlam {
             observations: 1,
             kind: FeatureKind::Point,
         });
+    }
+
+    /// Iterated EKF: Gauss–Newton on the compact state `c` (robot + observed landmarks)
+    /// before the one full correction. With the prior `x̂` and iterate `x_i`:
+    /// ```text
+    /// r_i = z − h(x_i) − H_i (x̂ − x_i)          (bearing part wrapped)
+    /// x_{i+1} = x̂ + P_c H_iᵀ (H_i P_c H_iᵀ + R)⁻¹ r_i
+    /// ```
+    /// Only `P[c, c]` enters, so an iteration costs O(|c|³) whatever the map size. On
+    /// return the blocks hold `H` at the last iterate and `r` as innovation, so
+    /// `joint_update` applies `x̂ + K r` and the Joseph form with that `H`.
+    fn iterate_linearisation(
+        &self,
+        blocks: &mut [RowBlock],
+        z: &[&Observation],
+        mount: &SensorMount,
+    ) -> Result<(), FilterError> {
+        let mut cols = vec![0usize, 1, 2];
+        for b in blocks.iter() {
+            let off = self.slots[b.slot].offset;
+            cols.push(off);
+            cols.push(off + 1);
+        }
+        let p_c = self.cov.gather_block(&cols);
+        let prior = DVector::from_iterator(cols.len(), cols.iter().map(|&c| self.mean[c]));
+        let m = 2 * blocks.len();
+        let mut r_mat = DMatrix::zeros(m, m);
+        for (k, b) in blocks.iter().enumerate() {
+            r_mat.view_mut((2 * k, 2 * k), (2, 2)).copy_from(&b.r);
+        }
+        // H and r = z − h(x) − H (x̂ − x) linearised at the iterate x.
+        let linearise = |x: &DVector<f64>| -> Option<(DMatrix<f64>, DVector<f64>)> {
+            let mut h = DMatrix::zeros(m, cols.len());
+            let mut r = DVector::zeros(m);
+            let pose = Vector3::new(x[0], x[1], x[2]);
+            let mut dx = &prior - x;
+            dx[2] = wrap_angle(dx[2]);
+            for (k, o) in z.iter().enumerate() {
+                let l = Vector2::new(x[3 + 2 * k], x[4 + 2 * k]);
+                let pred = predict(&pose, &l, mount)?;
+                h.view_mut((2 * k, 0), (2, 3)).copy_from(&pred.h_robot);
+                h.view_mut((2 * k, 3 + 2 * k), (2, 2))
+                    .copy_from(&pred.h_landmark);
+                let lin = h.rows(2 * k, 2) * &dx;
+                r[2 * k] = o.range_m - pred.range_m - lin[0];
+                r[2 * k + 1] = wrap_angle(o.bearing_rad - pred.bearing_rad) - lin[1];
+            }
+            Some((h, r))
+        };
+        let mut x = prior.clone();
+        for _ in 1..self.config.update_iterations {
+            let Some((h, r)) = linearise(&x) else { break };
+            let s = &h * &p_c * h.transpose() + &r_mat;
+            let Some(chol) = Cholesky::new((&s + s.transpose()) * 0.5) else {
+                break;
+            };
+            let mut next = &prior + &p_c * h.transpose() * chol.solve(&r);
+            next[2] = wrap_angle(next[2]);
+            if !next.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            let mut step = &next - &x;
+            step[2] = wrap_angle(step[2]);
+            x = next;
+            if step.amax() < 1e-10 {
+                break;
+            }
+        }
+        // A failed relinearisation keeps the last good iterate (at worst the prior: plain EKF).
+        if let Some((h, r)) = linearise(&x) {
+            for (k, b) in blocks.iter_mut().enumerate() {
+                b.h_robot.copy_from(&h.view((2 * k, 0), (2, 3)));
+                b.h_landmark.copy_from(&h.view((2 * k, 3 + 2 * k), (2, 2)));
+                b.innovation.copy_from(&r.rows(2 * k, 2));
+            }
+        }
+        Ok(())
     }
 
     /// One batched EKF correction with a sparse `H`. Returns the NIS of the batch.

@@ -21,6 +21,8 @@ fn config(association: AssociationMode) -> FilterConfig {
         mahalanobis_threshold: 9.0,
         sensor_mount: SensorMountConfig::default(),
         mode: FilterMode::Slam,
+        jacobians: crate::config::JacobianPoint::Standard,
+        update_iterations: 1,
         measurement: crate::config::MeasurementKind::RangeBearing,
         bearing_only: crate::bearing_only::BearingOnlyConfig::default(),
         new_landmark_threshold: None,
@@ -414,4 +416,94 @@ fn removing_a_landmark_marginalises_it() {
         rep.outcomes[1],
         ObservationOutcome::Initialized { landmark_id: 1 }
     ));
+}
+
+#[test]
+fn iterated_update_reaches_the_map_estimate() {
+    // One strongly nonlinear observation: a close landmark with a wide prior. The iterated
+    // update must make the gradient of the MAP cost
+    //   J(x) = (x − x̂)ᵀ P⁻¹ (x − x̂) + (z − h(x))ᵀ R⁻¹ (z − h(x))
+    // vanish on the touched state, which the single linearisation does not.
+    let gradient_norm = |iterations: u32| {
+        let mut cfg = config(AssociationMode::Known);
+        cfg.initial_pose_std = PoseStd {
+            x_m: 0.3,
+            y_m: 0.3,
+            theta_rad: 0.2,
+        };
+        cfg.update_iterations = iterations;
+        let mut f = EkfSlam::new(&cfg, [0.0, 0.0, 0.0]).unwrap();
+        f.update_with(&[obs(1.5, 0.3, 4)], &sensor(0.4, 0.5)).unwrap();
+        let prior = DVector::from_column_slice(f.mean());
+        let p = f.covariance_matrix();
+        f.update_with(&[obs(1.0, 0.9, 4)], &sensor(0.02, 0.01)).unwrap();
+        let x = DVector::from_column_slice(f.mean());
+        let pred = predict(
+            &Vector3::new(x[0], x[1], x[2]),
+            &Vector2::new(x[3], x[4]),
+            &SensorMount::default(),
+        )
+        .unwrap();
+        let mut h = DMatrix::zeros(2, 5);
+        h.view_mut((0, 0), (2, 3)).copy_from(&pred.h_robot);
+        h.view_mut((0, 3), (2, 2)).copy_from(&pred.h_landmark);
+        let nu = DVector::from_vec(vec![
+            1.0 - pred.range_m,
+            wrap_angle(0.9 - pred.bearing_rad),
+        ]);
+        let r_inv = DMatrix::from_diagonal(&DVector::from_vec(vec![
+            1.0 / 0.02f64.powi(2),
+            1.0 / 0.01f64.powi(2),
+        ]));
+        let mut dx = &x - &prior;
+        dx[2] = wrap_angle(dx[2]);
+        let g = p.try_inverse().unwrap() * dx - h.transpose() * r_inv * nu;
+        // Relative to the size of the measurement term.
+        g.norm() / (1.0 / 0.01)
+    };
+    let plain = gradient_norm(1);
+    let iterated = gradient_norm(10);
+    assert!(iterated < 1e-6, "iterated gradient {iterated}");
+    assert!(plain > 100.0 * iterated, "plain {plain} vs iterated {iterated}");
+}
+
+#[test]
+fn first_estimates_jacobians_change_nothing_without_corrections() {
+    // Between corrections the prior is the posterior, so FEJ's propagation Jacobian is the
+    // standard one; it differs only once an update has moved the estimate.
+    let run = |jacobians: crate::config::JacobianPoint, correct: bool| {
+        let mut cfg = config(AssociationMode::Known);
+        cfg.initial_pose_std = PoseStd {
+            x_m: 0.1,
+            y_m: 0.1,
+            theta_rad: 0.05,
+        };
+        cfg.jacobians = jacobians;
+        let mut f = EkfSlam::new(&cfg, [0.0, 0.0, 0.3]).unwrap();
+        f.update(&[obs(3.0, 0.2, 1)]).unwrap();
+        for k in 0..5 {
+            f.predict(&MotionInput::Velocity {
+                v_mps: 1.0,
+                omega_radps: 0.2,
+                dt_s: 0.1,
+            })
+            .unwrap();
+            if correct && k == 2 {
+                f.update(&[obs(2.6, 0.25, 1)]).unwrap();
+            }
+        }
+        f.covariance_matrix()
+    };
+    use crate::config::JacobianPoint::{FirstEstimates, Standard};
+    // Equal up to rounding: −v·dt·sinθ and −(ŷ_{k+1|k} − ŷ_{k|k}) are the same number.
+    assert!((run(Standard, false) - run(FirstEstimates, false)).abs().max() < 1e-15);
+    assert!((run(Standard, true) - run(FirstEstimates, true)).abs().max() > 1e-9);
+}
+
+#[test]
+fn update_iterations_are_validated() {
+    let mut cfg = config(AssociationMode::Known);
+    cfg.update_iterations = 0;
+    let err = EkfSlam::new(&cfg, [0.0; 3]).unwrap_err();
+    assert!(err.to_string().contains("update_iterations"), "{err}");
 }

@@ -32,6 +32,8 @@ pub fn bench_config(association: AssociationMode) -> FilterConfig {
         mahalanobis_threshold: 9.0,
         sensor_mount: SensorMountConfig::default(),
         mode: FilterMode::Slam,
+        jacobians: crate::config::JacobianPoint::Standard,
+        update_iterations: 1,
         measurement: crate::config::MeasurementKind::RangeBearing,
         bearing_only: crate::bearing_only::BearingOnlyConfig::default(),
         new_landmark_threshold: None,

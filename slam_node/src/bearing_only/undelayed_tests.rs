@@ -26,6 +26,8 @@ fn config(method: BearingOnlyMethod) -> FilterConfig {
         mode: FilterMode::Slam,
         jacobians: crate::config::JacobianPoint::Standard,
         update_iterations: 1,
+        jacobians: crate::config::JacobianPoint::Standard,
+        update_iterations: 1,
         measurement: MeasurementKind::BearingOnly,
         bearing_only: BearingOnlyConfig {
             method,
