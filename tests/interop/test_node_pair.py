@@ -266,8 +266,8 @@ def test_echo_every_advertised_topic(run):
 
 
 @known_issue("ros2-client's spinner subscribes /clock as builtin_interfaces/msg/Time in every "
-             "node, so /clock has two types: `ros2 topic echo /clock` refuses it and rclpy/RustDDS "
-             "log 'Inconsistent topic update' errors")
+             "node, so /clock has two types: `ros2 topic echo /clock` refuses a topic with more "
+             "than one type, and every node logs a RustDDS 'Inconsistent topic update' ERROR")
 def test_clock_has_only_the_clock_type(run):
     assert run.graph.get("/clock") == ["rosgraph_msgs/msg/Clock"], run.graph.get("/clock")
 
@@ -298,9 +298,10 @@ def test_publishers_are_our_nodes(run):
     assert not problems, fail_with(run, "\n".join(problems))
 
 
-@known_issue("when the evaluator finishes (end of the run) its node leaves ros_discovery_info "
-             "but its DDS writer on /robot1/evaluation stays matched indefinitely: `ros2 topic "
-             "info -v` shows a publisher of node _NODE_NAME_UNKNOWN_ until sim_node exits")
+@known_issue("when the evaluator finishes (end of the run) it closes its node and drops its "
+             "participant, but rclpy (Fast DDS) keeps its /robot1/evaluation writer (≥ 30 s "
+             "observed, until the participant lease expires), shown as a publisher of node _NODE_NAME_UNKNOWN_: the same "
+             "ignored RustDDS disposes as in test_fastdds_sees_the_endpoints_of_exited_nodes_leave")
 def test_no_ghost_publishers_after_the_evaluator_finishes(run):
     node = run.peer.node
     wait_until(lambda: ("evaluator", NS) not in node.get_node_names_and_namespaces(), 20,
@@ -738,9 +739,9 @@ def test_sigint_ends_both_nodes_cleanly(run):
 
 
 @known_issue("rclpy (Fast DDS) keeps the DDS endpoints of an exited node for ~50 s (until the "
-             "participant lease expires): Fast DDS ignores the participant/endpoint disposes "
-             "RustDDS sends at shutdown (Cyclone DDS honours them at once), so `ros2 topic "
-             "info` lists ghost publishers/subscribers and reliable writers keep serving them")
+             "participant lease expires): the participant/endpoint disposes RustDDS sends at "
+             "shutdown have no effect on Fast DDS (Cyclone DDS drops the endpoints at once), "
+             "so `ros2 topic info` lists ghost publishers/subscribers and reliable writers keep serving them")
 def test_fastdds_sees_the_endpoints_of_exited_nodes_leave(run):
     node = run.peer.node
     for p in (run.sim, run.slam):
