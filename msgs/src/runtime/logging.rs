@@ -51,14 +51,38 @@ fn is_external(target: &str) -> bool {
         .any(|t| target.starts_with(t))
 }
 
-/// RustDDS logs this at `error` whenever a participant without any multicast interface (e.g.
-/// localhost-only, where `lo` has no multicast) is dropped: it leaves a group it never joined.
+/// RustDDS errors that are known to be harmless here, as (target, message prefix, a text the
+/// message must also contain):
+/// - dropping a participant without any multicast interface (localhost-only: `lo` has no
+///   multicast) leaves a group it never joined;
+/// - ros2-client's spinner subscribes `/clock` as `builtin_interfaces/Time` next to our
+///   `rosgraph_msgs/Clock` reader (same bytes), and discovery reports the two type names;
+/// - a reader removed while its participant is already shutting down.
+const KNOWN_BENIGN: [(&str, &str, &str); 3] = [
+    (
+        "rustdds::network::udp_listener",
+        "leave_multicast_group",
+        "",
+    ),
+    (
+        "rustdds::discovery::discovery_db",
+        "Inconsistent topic update",
+        "builtin_interfaces::msg::dds_::Time_",
+    ),
+    (
+        "rustdds::dds::pubsub",
+        "Cannot remove Reader",
+        "Disconnected",
+    ),
+];
+
 fn is_known_benign(record: &log::Record<'_>) -> bool {
-    record.target() == "rustdds::network::udp_listener"
-        && record
-            .args()
-            .to_string()
-            .starts_with("leave_multicast_group")
+    KNOWN_BENIGN.iter().any(|(target, prefix, contains)| {
+        record.target() == *target && {
+            let msg = record.args().to_string();
+            msg.starts_with(prefix) && msg.contains(contains)
+        }
+    })
 }
 
 impl StderrLogger {
@@ -385,5 +409,24 @@ mod tests {
             .args(benign)
             .build();
         assert!(is_known_benign(&record));
+        let clock = format_args!(
+            "Inconsistent topic update from GUID {{..}}: type was: \"rosgraph_msgs::msg::dds_::Clock_\" new type: \"builtin_interfaces::msg::dds_::Time_\""
+        );
+        let record = log::Record::builder()
+            .target("rustdds::discovery::discovery_db")
+            .level(log::Level::Error)
+            .args(clock)
+            .build();
+        assert!(is_known_benign(&record));
+        let other = format_args!("Inconsistent topic update from GUID {{..}}: type was: \"a\"");
+        let record = log::Record::builder()
+            .target("rustdds::discovery::discovery_db")
+            .level(log::Level::Error)
+            .args(other)
+            .build();
+        assert!(
+            !is_known_benign(&record),
+            "other type clashes must still show"
+        );
     }
 }
