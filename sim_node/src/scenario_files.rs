@@ -127,9 +127,17 @@ fn filter_sections_are_well_formed() {
             "jacobians",
             "update_iterations",
         ];
+        // Robust association and map management (slam_node::association, map_management).
+        let association_keys = [
+            "new_landmark_threshold",
+            "innovation_gate_probability",
+            "jcbb_max_nodes",
+            "confirm_count",
+            "confirm_window_scans",
+        ];
         for k in f.keys().map(|k| k.as_str().unwrap()) {
             assert!(
-                required.contains(&k) || optional.contains(&k),
+                required.contains(&k) || optional.contains(&k) || association_keys.contains(&k),
                 "{stem}: unknown filter key `{k}`"
             );
         }
@@ -139,7 +147,10 @@ fn filter_sections_are_well_formed() {
         let model = get(f, "motion_model").as_str().unwrap();
         assert!(["velocity", "odometry"].contains(&model), "{stem}");
         let assoc = get(f, "association").as_str().unwrap();
-        assert!(["known", "nearest_neighbour"].contains(&assoc), "{stem}");
+        assert!(
+            ["known", "nearest_neighbour", "jcbb"].contains(&assoc),
+            "{stem}"
+        );
         // IDs supplied ⇔ known association in all shipped scenarios
         assert_eq!(
             assoc == "known",
@@ -160,16 +171,23 @@ fn filter_sections_are_well_formed() {
         let ratio = match stem.as_str() {
             "course_default" => std::f64::consts::SQRT_2,
             s if s.starts_with("q1_") || s.starts_with("q2_") => std::f64::consts::SQRT_2,
+            // Q5: the q2 loop with faults (course noise); the wrong-ID run is consistent.
+            "q5_long_loop_dense_nn" | "q5_long_loop_dense_jcbb" => std::f64::consts::SQRT_2,
             "q3_noise_smaller" => 0.5,
             "q3_noise_larger" => 2.0,
             _ => 1.0,
+        };
+        // Q5 wrong IDs: observation σ inflated against the EKF's overconfidence.
+        let ratio_obs = match stem.as_str() {
+            "q5_long_loop_dense_wrong_ids" => 1.5,
+            _ => ratio,
         };
         let o = s.sim.odometry_noise_std;
         let n = s.sim.sensor.noise_std;
         assert!(close(qv, ratio * o.v_mps), "{stem}: motion v");
         assert!(close(qw, ratio * o.omega_radps), "{stem}: motion ω");
-        assert!(close(pr, ratio * n.range_m), "{stem}: range");
-        assert!(close(pb, ratio * n.bearing_rad), "{stem}: bearing");
+        assert!(close(pr, ratio_obs * n.range_m), "{stem}: range");
+        assert!(close(pb, ratio_obs * n.bearing_rad), "{stem}: bearing");
     }
 }
 
