@@ -1,8 +1,8 @@
 //! The handout's Questions 1–3, run as Monte Carlo experiments on the shipped scenarios,
 //! and the markdown report that answers them from the data (`ekf-slam experiments`).
 //!
-//! * consistency baseline: `lab_yard`, `course_consistent` (also with the midpoint
-//!   odometry model, to isolate the velocity model's discretisation error) and
+//! * consistency baseline: `lab_yard`, `course_consistent` (also as a plain EKF and with the
+//!   course's velocity model, to isolate its discretisation error) and
 //!   `course_default`;
 //! * Question 1: `q1_short_loop_dense`, `q1_long_loop_dense`, `q1_long_loop_sparse` (known
 //!   IDs): map quality and the error/σ evolution around the loop closure;
@@ -248,9 +248,14 @@ pub fn run(
     for name in ["lab_yard", "course_consistent"] {
         baseline.push(r.case(name, &load(name)?, true)?);
     }
-    let mut midpoint = load("course_consistent")?;
-    midpoint.filter.motion_model = MotionModelKind::Odometry;
-    baseline.push(r.case("course_consistent_midpoint_model", &midpoint, true)?);
+    // The shipped course configuration (midpoint model, 3 iterations) against the plain
+    // EKF and against the course's Euler velocity model, on the same simulated runs.
+    let mut plain = load("course_consistent")?;
+    plain.filter.update_iterations = 1;
+    baseline.push(r.case("course_consistent_plain_ekf", &plain, true)?);
+    let mut velocity = plain.clone();
+    velocity.filter.motion_model = MotionModelKind::Velocity;
+    baseline.push(r.case("course_consistent_velocity_model", &velocity, true)?);
     baseline.push(r.case("course_default", &load("course_default")?, false)?);
 
     let q1_names = [
@@ -544,10 +549,11 @@ fn markdown(settings: &Settings, r: &Results, base: &Path) -> String {
     md.push_str(&results_table(&r.baseline));
     md.push('\n');
     let find = |label: &str| r.baseline.iter().find(|c| c.label == label);
-    if let (Some(lab), Some(cc), Some(mid), Some(cd)) = (
+    if let (Some(lab), Some(cc), Some(plain), Some(vel), Some(cd)) = (
         find("lab_yard"),
         find("course_consistent"),
-        find("course_consistent_midpoint_model"),
+        find("course_consistent_plain_ekf"),
+        find("course_consistent_velocity_model"),
         find("course_default"),
     ) {
         let _ = write!(
@@ -555,15 +561,15 @@ fn markdown(settings: &Settings, r: &Results, base: &Path) -> String {
             "* **lab_yard**: the average NEES is inside the band on {} of the steps \
              (mean {}), and EKF-SLAM ends with {:.3} m position error and {} m map RMS \
              against {:.3} m and {} m for odometry-only mapping.\n\
-             * **course_consistent** (the course's circle, velocity model `x += v·dt·cosθ`, \
-             filter = simulation noise, P₀ = 0): {} of the steps in the band (mean {}). \
-             The simulator integrates the true motion as an exact arc, whereas the course \
-             model moves along the heading at the start of the step; every 0.1 s step \
-             therefore has a deterministic sideways error `v·dt·ω·dt/2` = 0.5 mm that the \
-             filter's process noise does not contain, in the direction that the pose \
-             covariance considers nearly certain. The same run with the midpoint \
-             (lab) model, which matches an arc to second order, has {} of the steps in the \
-             band (mean {}): the excess NEES comes from the model, not from the update.\n\
+             * **course_consistent** (the course's circle, noises and P₀ = 0, filter = \
+             simulation noise; exact-arc truth, the lab's midpoint model and a 3-iteration \
+             iterated update): {} of the steps in the band (mean {}). With the plain EKF \
+             (one linearisation) {} (mean {}): relinearising the 5° bearings at up to \
+             10 m removes the remaining overconfidence. With the course's Euler velocity \
+             model `x += v·dt·cosθ` (plain EKF) only {} (mean {}): against exact arcs \
+             every 0.1 s step has a deterministic sideways error `v·dt·ω·dt/2` = 0.5 mm that \
+             the process noise does not contain, in the direction the pose covariance \
+             considers nearly certain; the midpoint model matches an arc to second order.\n\
              * **course_default** (Q = 2·Q_Sim, Py = 2·Py_Sim): with P₀ = 0 scaling both \
              noises by 2 scales P by 2 and leaves the gain unchanged, so the estimates are \
              identical to course_consistent's (position {:.3} m both) and the NEES is halved \
@@ -576,8 +582,10 @@ fn markdown(settings: &Settings, r: &Results, base: &Path) -> String {
             fmt_opt(odo(lab).map_rms_m, 3),
             pct(slam(cc).nees_in_band_fraction),
             fmt_opt(slam(cc).nees_mean, 2),
-            pct(slam(mid).nees_in_band_fraction),
-            fmt_opt(slam(mid).nees_mean, 2),
+            pct(slam(plain).nees_in_band_fraction),
+            fmt_opt(slam(plain).nees_mean, 2),
+            pct(slam(vel).nees_in_band_fraction),
+            fmt_opt(slam(vel).nees_mean, 2),
             slam(cd).position_error_m,
             fmt_opt(slam(cd).nees_mean, 2),
             pct(slam(cd).nees_in_band_fraction),
