@@ -15,8 +15,7 @@ use crate::angle::wrap_angle;
 use crate::association::{ScanAssociationState, UnknownDecision};
 use crate::bearing_only::FeatureKind;
 use crate::config::{
-    AssociationMode, FilterConfig, FilterMode, JacobianPoint, MeasurementKind,
-    ObservationNoiseStd,
+    AssociationMode, FilterConfig, FilterMode, JacobianPoint, MeasurementKind, ObservationNoiseStd,
 };
 use crate::covariance::JointCovariance;
 use crate::initialization::inverse_observation;

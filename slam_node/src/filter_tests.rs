@@ -433,10 +433,12 @@ fn iterated_update_reaches_the_map_estimate() {
         };
         cfg.update_iterations = iterations;
         let mut f = EkfSlam::new(&cfg, [0.0, 0.0, 0.0]).unwrap();
-        f.update_with(&[obs(1.5, 0.3, 4)], &sensor(0.4, 0.5)).unwrap();
+        f.update_with(&[obs(1.5, 0.3, 4)], &sensor(0.4, 0.5))
+            .unwrap();
         let prior = DVector::from_column_slice(f.mean());
         let p = f.covariance_matrix();
-        f.update_with(&[obs(1.0, 0.9, 4)], &sensor(0.02, 0.01)).unwrap();
+        f.update_with(&[obs(1.0, 0.9, 4)], &sensor(0.02, 0.01))
+            .unwrap();
         let x = DVector::from_column_slice(f.mean());
         let pred = predict(
             &Vector3::new(x[0], x[1], x[2]),
@@ -447,10 +449,7 @@ fn iterated_update_reaches_the_map_estimate() {
         let mut h = DMatrix::zeros(2, 5);
         h.view_mut((0, 0), (2, 3)).copy_from(&pred.h_robot);
         h.view_mut((0, 3), (2, 2)).copy_from(&pred.h_landmark);
-        let nu = DVector::from_vec(vec![
-            1.0 - pred.range_m,
-            wrap_angle(0.9 - pred.bearing_rad),
-        ]);
+        let nu = DVector::from_vec(vec![1.0 - pred.range_m, wrap_angle(0.9 - pred.bearing_rad)]);
         let r_inv = DMatrix::from_diagonal(&DVector::from_vec(vec![
             1.0 / 0.02f64.powi(2),
             1.0 / 0.01f64.powi(2),
@@ -464,7 +463,10 @@ fn iterated_update_reaches_the_map_estimate() {
     let plain = gradient_norm(1);
     let iterated = gradient_norm(10);
     assert!(iterated < 1e-6, "iterated gradient {iterated}");
-    assert!(plain > 100.0 * iterated, "plain {plain} vs iterated {iterated}");
+    assert!(
+        plain > 100.0 * iterated,
+        "plain {plain} vs iterated {iterated}"
+    );
 }
 
 #[test]
@@ -496,8 +498,18 @@ fn first_estimates_jacobians_change_nothing_without_corrections() {
     };
     use crate::config::JacobianPoint::{FirstEstimates, Standard};
     // Equal up to rounding: −v·dt·sinθ and −(ŷ_{k+1|k} − ŷ_{k|k}) are the same number.
-    assert!((run(Standard, false) - run(FirstEstimates, false)).abs().max() < 1e-15);
-    assert!((run(Standard, true) - run(FirstEstimates, true)).abs().max() > 1e-9);
+    assert!(
+        (run(Standard, false) - run(FirstEstimates, false))
+            .abs()
+            .max()
+            < 1e-15
+    );
+    assert!(
+        (run(Standard, true) - run(FirstEstimates, true))
+            .abs()
+            .max()
+            > 1e-9
+    );
 }
 
 #[test]
