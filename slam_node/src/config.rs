@@ -256,6 +256,23 @@ impl FilterConfig {
                 self.association
             ));
         }
+        if self.measurement == MeasurementKind::BearingOnly {
+            // The bearing-only update has its own correction (crate::bearing_only).
+            if self.update_iterations != 1 {
+                return Err(format!(
+                    "filter.update_iterations must be 1 with measurement `bearing_only` \
+                     (the iterated update is range/bearing only), got {}",
+                    self.update_iterations
+                ));
+            }
+            if self.jacobians != JacobianPoint::Standard {
+                return Err(
+                    "filter.jacobians must be `standard` with measurement `bearing_only` \
+                     (first-estimates Jacobians are range/bearing only)"
+                        .into(),
+                );
+            }
+        }
         crate::association::validate_config(self)
     }
 

@@ -26,8 +26,6 @@ fn config(method: BearingOnlyMethod) -> FilterConfig {
         mode: FilterMode::Slam,
         jacobians: crate::config::JacobianPoint::Standard,
         update_iterations: 1,
-        jacobians: crate::config::JacobianPoint::Standard,
-        update_iterations: 1,
         measurement: MeasurementKind::BearingOnly,
         bearing_only: BearingOnlyConfig {
             method,
@@ -618,4 +616,16 @@ fn hypotheses_that_converged_onto_each_other_are_merged() {
     assert!((w[0].1 - 0.2).abs() < 1e-12);
     assert_eq!(w[1].0, 1);
     assert!((w[1].1 - 0.8).abs() < 1e-12);
+}
+
+#[test]
+fn range_bearing_only_options_are_refused_in_bearing_only_mode() {
+    let mut cfg = config(BearingOnlyMethod::Simplified);
+    cfg.update_iterations = 3;
+    let e = EkfSlam::new(&cfg, [0.0; 3]).unwrap_err();
+    assert!(e.to_string().contains("filter.update_iterations"), "{e}");
+    let mut cfg = config(BearingOnlyMethod::Simplified);
+    cfg.jacobians = crate::config::JacobianPoint::FirstEstimates;
+    let e = EkfSlam::new(&cfg, [0.0; 3]).unwrap_err();
+    assert!(e.to_string().contains("filter.jacobians"), "{e}");
 }
