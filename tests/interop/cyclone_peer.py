@@ -55,6 +55,15 @@ class CyclonePeer:
         self._readers.append(r)
         return r
 
+    def writer(self, dds_topic, idl_type, depth=100):
+        from cyclonedds.core import Policy, Qos
+        from cyclonedds.pub import DataWriter
+        from cyclonedds.topic import Topic
+
+        qos = Qos(Policy.Reliability.Reliable(max_blocking_time=1_000_000_000),
+                  Policy.History.KeepLast(depth), Policy.Durability.Volatile)
+        return DataWriter(self.participant, Topic(self.participant, dds_topic, idl_type), qos=qos)
+
     def matched_publications(self, cyc_reader):
         return len(cyc_reader._reader.get_matched_publications())
 

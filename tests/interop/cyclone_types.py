@@ -81,3 +81,11 @@ def cyclone_uri_loopback() -> str:
         "<Peers><Peer address='127.0.0.1'/></Peers></Discovery>"
         "</Domain></CycloneDDS>"
     )
+
+
+@dataclass
+@final
+class TruncatedDetections(IdlStruct, typename="mrpt_msgs::msg::dds_::ObservationRangeBearing_"):
+    """Hostile: the DDS type name of mrpt_msgs/ObservationRangeBearing with only a header, so
+    the payload ends where the sensor pose should start (undecodable as the real type)."""
+    header: Header = field(default_factory=Header)

@@ -19,7 +19,10 @@ REASONS = {
     "bearing_out_of_range": r"bearing.*(out of|outside|range|π|pi)",
     "duplicate_id": r"duplicate",
     "invalid_id": r"invalid id|id .*< ?-1|below -1",
-    "detection_stamp_backwards": r"backwards|older than|out of order",
+    # older than the last detection applied, or (detection_too_old) further behind the
+    # odometry than max_detection_latency_s: either names the stale stamp
+    "detection_stamp_backwards": r"backwards|older than|out of order|detection_too_old|"
+                                 r"allowed latency|too old",
     "detection_unexpected_frame": r"frame",
     "too_many_detections": r"too many|more than max_detections",
     "bad_sensor_pose": r"sensor[_ ]pose",
@@ -81,9 +84,11 @@ def test_bad_input_is_dropped_with_a_warning(peer, launcher):
         if reason == "detection_stamp_backwards":
             # Backwards relative to what slam_node has applied: wait until its estimate is
             # past the stale stamp (its odometry stream may lag behind ours).
-            wait_until(lambda: any(stamp_ns(m.header.stamp) > T0_NS + 1_000_000_000
+            # The stale stamp is t0 + 0.1 s; be well past it and past max_detection_latency_s
+            # (1 s), so that it cannot count as a late-but-usable detection.
+            wait_until(lambda: any(stamp_ns(m.header.stamp) > T0_NS + 3_000_000_000
                                    for m in feed.pose.msgs), 20,
-                       "slam/pose past t0 + 1 s", on_timeout=launcher.describe)
+                       "slam/pose past t0 + 3 s", on_timeout=launcher.describe)
         if kind == "bad_sensor_pose":
             m = scan_msg(t + 10_000_000, [(2.0, 0.3, 109)], world)
             m.sensor_pose_on_robot.position.x = float("inf")
@@ -122,3 +127,42 @@ def test_bad_input_is_dropped_with_a_warning(peer, launcher):
             f"no /rosout warning naming {missing()}; warnings were:\n"
             + "\n".join(f"  [{w.level}] {w.name}: {w.msg}" for w in warnings())
             + launcher.describe())
+
+
+def test_undecodable_detections_from_a_cyclone_peer(peer, launcher, domain):
+    """A Cyclone DDS peer writes a truncated payload under the DDS type name of
+    ObservationRangeBearing on rt/landmark_detections: slam_node warns, keeps running and
+    still builds the right map from the valid feed that follows."""
+    from cyclone_peer import CyclonePeer
+    from cyclone_types import Header, TruncatedDetections
+    from rcl_interfaces.msg import Log
+
+    from conftest import qos_reliable
+
+    rosout = peer.record(Log, "/rosout", qos_reliable(1000))
+    world = World(start=(0.5, -0.5, 0.2))
+    slam = start_slam(launcher)
+    cyc = CyclonePeer(domain)
+    try:
+        w = cyc.writer("rt/landmark_detections", TruncatedDetections)
+        wait_until(lambda: launcher.assert_alive() or len(w.get_matched_subscriptions()) > 0,
+                   30, "slam_node's reader to match the Cyclone writer", on_timeout=launcher.describe)
+
+        def warned():
+            return [m.msg for m in rosout.msgs
+                    if m.level >= 30 and re.search(r"undecodable|decod|deserializ", m.msg, re.I)]
+
+        # Write until the warning shows (the first samples may go before the reader has
+        # matched this writer on its side).
+        wait_until(lambda: launcher.assert_alive() or w.write(TruncatedDetections(
+            header=Header(frame_id="base_link"))) or warned(), 20,
+            "a /rosout warning about the undecodable message", poll=0.2,
+            on_timeout=lambda: "\n" + "\n".join(f"  {m.name}: {m.msg}" for m in rosout.msgs)
+            + launcher.describe())
+    finally:
+        cyc.close()
+    assert slam.alive(), launcher.describe()
+    feed, final = run_feed(peer, launcher, world)
+    state, pose = final_msgs(feed, final)
+    check_pose(world, pose, final)
+    assert sorted(state.landmark_ids) == sorted(lm.id for lm in world.landmarks)
