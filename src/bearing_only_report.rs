@@ -217,10 +217,20 @@ pub fn run_once(
     seed: u64,
     record: bool,
 ) -> Result<BoRun, ReportError> {
-    let cfg = filter_config(scenario, method);
+    run_config(scenario, &filter_config(scenario, method), seed, record)
+}
+
+/// Runs `scenario` with `seed` and the filter configuration `cfg` (bearing-only).
+pub fn run_config(
+    scenario: &Scenario,
+    cfg: &FilterConfig,
+    seed: u64,
+    record: bool,
+) -> Result<BoRun, ReportError> {
+    let method = cfg.bearing_only.method;
     let mut sim = Simulator::new(&scenario.simulation, seed)?;
     let truth: BTreeMap<u32, TrueLandmark> = sim.landmarks().iter().map(|l| (l.id, *l)).collect();
-    let mut filter = EkfSlam::new(&cfg, sim.initial_pose())?;
+    let mut filter = EkfSlam::new(cfg, sim.initial_pose())?;
     let series = slam_node::bearing_only::geometric_series(
         cfg.bearing_only.s_min_m,
         cfg.bearing_only.s_max_m,
@@ -405,6 +415,33 @@ pub fn monte_carlo(
     threads: usize,
     record_first: bool,
 ) -> Result<Vec<BoRun>, ReportError> {
+    monte_carlo_config(
+        scenario,
+        &filter_config(scenario, method),
+        base_seed,
+        runs,
+        threads,
+        record_first,
+    )
+}
+
+/// The dead-reckoning reference: the scenario's bearing-only filter in `odometry_only`
+/// mode (hypotheses are placed, nothing is corrected).
+pub fn odometry_only_config(scenario: &Scenario) -> FilterConfig {
+    let mut c = filter_config(scenario, BearingOnlyMethod::Simplified);
+    c.mode = slam_node::config::FilterMode::OdometryOnly;
+    c
+}
+
+/// [`monte_carlo`] with an explicit filter configuration.
+pub fn monte_carlo_config(
+    scenario: &Scenario,
+    cfg: &FilterConfig,
+    base_seed: u64,
+    runs: usize,
+    threads: usize,
+    record_first: bool,
+) -> Result<Vec<BoRun>, ReportError> {
     let next = AtomicUsize::new(0);
     let slots: Mutex<Vec<Option<Result<BoRun, ReportError>>>> =
         Mutex::new((0..runs).map(|_| None).collect());
@@ -415,9 +452,9 @@ pub fn monte_carlo(
                 if i >= runs {
                     break;
                 }
-                let r = run_once(
+                let r = run_config(
                     scenario,
-                    method,
+                    cfg,
                     base_seed.wrapping_add(i as u64),
                     record_first && i == 0,
                 );
@@ -1323,6 +1360,8 @@ pub struct ScenarioResults {
     pub first_runs: Vec<BoRun>,
     /// Per method, all runs.
     pub runs: Vec<Vec<BoRun>>,
+    /// The odometry-only reference (dead reckoning).
+    pub odometry_only: MethodSummary,
 }
 
 /// Runs every method on `scenario`.
@@ -1344,12 +1383,21 @@ pub fn run_scenario(
         r[0].frames = Vec::new();
         all.push(r);
     }
+    let odo = monte_carlo_config(
+        scenario,
+        &odometry_only_config(scenario),
+        scenario.seed,
+        runs,
+        threads,
+        false,
+    )?;
     Ok(ScenarioResults {
         scenario: scenario.clone(),
         truth,
         summaries,
         first_runs,
         runs: all,
+        odometry_only: summarize(&odo),
     })
 }
 
@@ -1545,11 +1593,13 @@ pub fn markdown(
         .collect::<Vec<_>>()
         .join(", ");
     let band = nees_band(3, runs, BAND_PROBABILITY);
-    let rows = |v: &[MethodSummary]| -> String {
-        let r: Vec<(String, &MethodSummary)> = v
+    let rows = |res: &ScenarioResults| -> String {
+        let mut r: Vec<(String, &MethodSummary)> = res
+            .summaries
             .iter()
             .map(|s| (method_label(s.method).to_string(), s))
             .collect();
+        r.push(("odometry only (reference)".to_string(), &res.odometry_only));
         tables(&r)
     };
 
@@ -1665,7 +1715,7 @@ pub fn markdown(
             single.scenario.description.trim()
         ),
     );
-    w(&mut md, &rows(s));
+    w(&mut md, &rows(single));
     let bound = landmark_error_bound(&single.scenario, 0);
     if let Some(b) = bound {
         w(&mut md, &format!(
@@ -1732,7 +1782,7 @@ pub fn markdown(
             multi.scenario.description.trim()
         ),
     );
-    w(&mut md, &rows(m));
+    w(&mut md, &rows(multi));
     if !sensitivity.is_empty() {
         w(&mut md, &format!(
             "**Sensitivity to the series** (same runs, α and β changed; the default is α = {}, β = {}):\n",
@@ -1836,7 +1886,10 @@ fn answers(
          stayed consistent: the run-averaged NEES was inside the 95 % band [{:.2}, {:.2}] at {} \
          (simplified), {} (FIS) and {} (inverse depth) of the steps, mean {}, {}, {}. The three \
          methods are indistinguishable on this geometry: the bearing sweeps {:.0}° while \
-         the robot drives past, so any reasonable initialization converges.\n\n",
+         the robot drives past, so any reasonable initialization converges. Nor do they beat \
+         dead reckoning on the pose (final position error {:.3} m against {:.3} m odometry \
+         only): one landmark seen by bearings fixes the geometry relative to the robot, not \
+         the robot's drift — which is what the bound above assumes.\n\n",
         ss.landmarks_resolved,
         ss.landmarks_seen,
         sf.landmarks_resolved,
@@ -1866,6 +1919,8 @@ fn answers(
         opt(sf.nees_mean, 2),
         opt(si.nees_mean, 2),
         sweep_deg(single).unwrap_or(f64::NAN),
+        ss.final_position_error_mean_m,
+        single.odometry_only.final_position_error_mean_m,
     ));
     let worse = |a: f64, b: f64| if a > b { "more" } else { "less" };
     md.push_str(&format!(
@@ -1882,7 +1937,9 @@ fn answers(
          in band at {} of the steps, {} inconsistent landmarks) and the most accurate (final \
          position error {:.3} / {:.3} m, map RMS {} m against {} and {} m), with no hypothesis \
          to choose and one 4-D feature per pending landmark ({:.1} pending features at most on \
-         average, against {:.1} hypotheses).\n\n",
+         average, against {:.1} hypotheses). Against dead reckoning (final position error \
+         {:.3} / {:.3} m with odometry only): the simplified method ends {}, FIS {}, inverse \
+         depth {}.\n\n",
         frac(ms.wrong_kept, ms.survivors),
         ms.runs_with_wrong_kept,
         ms.runs,
@@ -1909,6 +1966,11 @@ fn answers(
         opt(mf.map_rms_mean_m, 3),
         mi.hypotheses_peak,
         ms.hypotheses_peak,
+        multi.odometry_only.final_position_error_mean_m,
+        multi.odometry_only.final_position_error_max_m,
+        versus(ms, &multi.odometry_only),
+        versus(mf, &multi.odometry_only),
+        versus(mi, &multi.odometry_only),
     ));
     let mbo = &multi.scenario.filter.bearing_only;
     let r_max = multi.scenario.simulation.sensor.max_range_m;
@@ -1985,18 +2047,35 @@ fn answers(
         mi.run_time_mean_ms,
         multi.scenario.simulation.total_steps() as f64 * multi.scenario.simulation.dt_s,
     ));
-    md.push_str(
+    let vs_odometry =
+        if ms.final_position_error_mean_m > multi.odometry_only.final_position_error_mean_m {
+            " — on the loop it ended further from the truth than odometry alone"
+        } else {
+            ""
+        };
+    md.push_str(&format!(
         "**Answer.** Bearing-only SLAM with the simplified undelayed initialization does what \
          Question 4 asks on the situation of Fig. 1: the cone of hypotheses collapses onto the \
          right landmark within a second or two and the estimate stays consistent. It is \
          fragile as soon as landmarks are first seen at an unfavourable range or with little \
          parallax, as with a forward-looking sensor in a loop: updating only the best \
          hypothesis is a hard, early bet, and a wrong or badly linearized survivor corrupts \
-         the robot pose for the rest of the run. The full method of the paper (FIS) hedges \
-         that bet and is clearly better, and a denser series (smaller α, β) is better still; \
-         inverse depth, which represents the whole ray with one well-linearized Gaussian, is \
-         the most accurate and the closest to consistent, for no more computation.\n",
-    );
+         the robot pose for the rest of the run{vs_odometry}. The full method of the paper \
+         (FIS) hedges that bet and is clearly better, and a denser series (smaller α, β) is \
+         better still; inverse depth, which represents the whole ray with one well-linearized \
+         Gaussian, is the most accurate and the closest to consistent, for no more \
+         computation.\n",
+    ));
+}
+
+/// "worse" / "better" than the reference on the mean final position error, with the ratio.
+fn versus(s: &MethodSummary, reference: &MethodSummary) -> String {
+    let r = s.final_position_error_mean_m / reference.final_position_error_mean_m;
+    if r > 1.0 {
+        format!("{r:.1}× worse")
+    } else {
+        format!("{:.1}× better", 1.0 / r)
+    }
 }
 
 /// Angle swept by the bearing of the first landmark over a recorded run (degrees).
