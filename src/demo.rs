@@ -22,7 +22,6 @@ pub mod report;
 
 use std::io::{IsTerminal, Write as _};
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use msgs::runtime::{self, make_context, ContextSettings, LogLevel, NodeIdentity, RosArgs};
@@ -61,7 +60,7 @@ pub struct DemoArgs {
     /// Simulator seed [default: the scenario's `seed`].
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Output directory for CSV, SVG and JSON files [default: out/demo/<scenario>].
+    /// Output directory for CSV, SVG and JSON files [default: out/demo/SCENARIO].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// DDS domain [default: ROS_DOMAIN_ID if set, else 77]. Always loopback-only.
@@ -424,51 +423,99 @@ pub async fn run_demo(
     });
     let started = Instant::now();
 
-    // Progress until the simulator and both evaluators are done.
-    let progress = {
-        let mut sim_rx = sim_rx.clone();
-        let rx: Vec<_> = eval_progress.clone();
-        let snapshot = move || DemoProgress {
-            sim: *sim_rx.borrow_and_update(),
-            slam: *rx[0].borrow(),
-            baseline: *rx[1].borrow(),
-        };
-        Arc::new(std::sync::Mutex::new(snapshot))
+    // Progress until the simulator and both evaluators are done; any node ending early
+    // ends the demo at once.
+    let snapshot = |sim_rx: &watch::Receiver<SimProgress>| DemoProgress {
+        sim: *sim_rx.borrow(),
+        slam: *eval_progress[0].borrow(),
+        baseline: *eval_progress[1].borrow(),
     };
     let mut sim_task = Some(sim_task);
+    let mut slam_task = Some(slam.task);
+    let mut baseline_task = Some(baseline.task);
+    let (mut slam_stop, mut baseline_stop) = (Some(slam.stop), Some(baseline.stop));
     let mut sim_summary = None;
     tokio::pin!(stop);
     let mut tick = tokio::time::interval(Duration::from_millis(100));
     let mut interrupted = false;
+    let mut failure: Option<DemoError> = None;
+    let join_err =
+        |name: &str, r: Result<Result<SlamNodeSummary, String>, tokio::task::JoinError>| {
+            let reason = match r {
+                Ok(Ok(_)) => "stopped before the end of the run".to_owned(),
+                Ok(Err(e)) => e,
+                Err(e) => e.to_string(),
+            };
+            DemoError::Node {
+                node: name.to_owned(),
+                reason,
+            }
+        };
     loop {
-        let now = progress.lock().expect("progress lock")();
+        let now = snapshot(&sim_rx);
         on_progress(&now);
-        if now.sim.done && sim_done_rx.borrow().eq(&false) {
+        if now.sim.done && !*sim_done_rx.borrow() {
             let _ = sim_done_tx.send(true);
         }
         if sim_summary.is_some() && now.slam.done && now.baseline.done {
             break;
         }
         if Instant::now() >= deadline {
-            let _ = stop_all_tx.send(true);
-            let _ = slam.stop.send(());
-            let _ = baseline.stop.send(());
-            return Err(DemoError::Timeout(cfg.timeout));
+            failure = Some(DemoError::Timeout(cfg.timeout));
+            break;
         }
         tokio::select! {
             _ = &mut stop => { interrupted = true; break; }
             _ = tick.tick() => {}
             r = async { sim_task.as_mut().expect("checked").await }, if sim_task.is_some() => {
                 sim_task = None;
-                let summary = r.map_err(|e| e.to_string()).and_then(|r| r).map_err(node_err("/sim_node"))?;
-                let _ = sim_done_tx.send(true);
-                sim_summary = Some(summary);
+                match r.map_err(|e| e.to_string()).and_then(|r| r) {
+                    Ok(summary) => {
+                        let _ = sim_done_tx.send(true);
+                        sim_summary = Some(summary);
+                    }
+                    Err(e) => {
+                        failure = Some(node_err("/sim_node")(e));
+                        break;
+                    }
+                }
+            }
+            r = async { slam_task.as_mut().expect("checked").await }, if slam_task.is_some() => {
+                slam_task = None;
+                failure = Some(join_err("/slam_node", r));
+                break;
+            }
+            r = async { baseline_task.as_mut().expect("checked").await }, if baseline_task.is_some() => {
+                baseline_task = None;
+                failure = Some(join_err("/baseline/slam_node", r));
+                break;
             }
         }
     }
     let wall_time_s = started.elapsed().as_secs_f64();
-    if interrupted {
+    if interrupted || failure.is_some() {
+        // Stop everything and let the nodes leave the graph cleanly.
         let _ = stop_all_tx.send(true);
+        for s in [slam_stop.take(), baseline_stop.take()]
+            .into_iter()
+            .flatten()
+        {
+            let _ = s.send(());
+        }
+        let grace = Duration::from_secs(5);
+        for e in evaluators {
+            let _ = tokio::time::timeout(grace, e).await;
+        }
+        for t in [sim_task.take()].into_iter().flatten() {
+            let _ = tokio::time::timeout(grace, t).await;
+        }
+        for t in [slam_task.take(), baseline_task.take()]
+            .into_iter()
+            .flatten()
+        {
+            let _ = tokio::time::timeout(grace, t).await;
+        }
+        return Err(failure.unwrap_or(DemoError::Interrupted));
     }
     let mut outcomes = Vec::new();
     for (name, e) in ["/evaluator", "/baseline/evaluator"].iter().zip(evaluators) {
@@ -479,31 +526,24 @@ pub async fn run_demo(
                 .map_err(node_err(name))?,
         );
     }
-    if let Some(t) = sim_task {
-        let _ = stop_all_tx.send(true);
-        sim_summary = Some(
-            t.await
-                .map_err(|e| e.to_string())
-                .and_then(|r| r)
-                .map_err(node_err("/sim_node"))?,
-        );
+    for s in [slam_stop.take(), baseline_stop.take()]
+        .into_iter()
+        .flatten()
+    {
+        let _ = s.send(());
     }
-    let _ = slam.stop.send(());
-    let _ = baseline.stop.send(());
     let mut summaries = Vec::new();
     for (name, h) in [
-        ("/slam_node", slam.task),
-        ("/baseline/slam_node", baseline.task),
+        ("/slam_node", slam_task),
+        ("/baseline/slam_node", baseline_task),
     ] {
+        let h = h.expect("still running");
         summaries.push(
             h.await
                 .map_err(|e| e.to_string())
                 .and_then(|r| r)
                 .map_err(node_err(name))?,
         );
-    }
-    if interrupted {
-        return Err(DemoError::Interrupted);
     }
     let [slam_eval, baseline_eval]: [EvaluatorOutcome; 2] =
         outcomes.try_into().expect("two evaluators");
