@@ -12,6 +12,8 @@
 //! * [`experiments`] — the handout's Questions 1–3 and their markdown report;
 //! * [`bench`](mod@bench) — timings of prediction, scan update and the reference pass.
 //! * [`demo`] — `ekf-slam demo`: the ROS 2 nodes in one process over DDS;
+//! * [`association_report`] — issue 5 / Question 2: nearest neighbour against JCBB, the
+//!   M_DIST_TH sweep and the wrong-ID gate, `docs/association.md`;
 //! * [`bearing_only_report`] — Question 4: bearing-only SLAM, the three undelayed
 //!   initialization methods over Monte Carlo, `docs/bearing_only.md`.
 //!
@@ -24,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod adapter;
+pub mod association_report;
 pub mod bearing_only_report;
 pub mod bench;
 pub mod demo;

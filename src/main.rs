@@ -27,6 +27,9 @@ enum Command {
     BearingOnly(ekf_slam::bearing_only_report::BearingOnlyArgs),
     /// Run the simulator, EKF-SLAM and the baseline as ROS 2 nodes over DDS (loopback).
     Demo(ekf_slam::demo::DemoArgs),
+    /// Question 2 / issue 5: nearest neighbour against JCBB, the M_DIST_TH sweep and the
+    /// wrong-ID gate; writes docs/association.md and its figures.
+    Association(ekf_slam::association_report::AssociationArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -35,6 +38,12 @@ fn main() -> anyhow::Result<()> {
         Command::Experiments(args) => cli::experiments(args),
         Command::Bench(args) => cli::bench(args),
         Command::Demo(args) => ekf_slam::demo::main(args),
+        Command::Association(args) => {
+            for p in ekf_slam::association_report::generate(&args)? {
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
         Command::BearingOnly(args) => {
             for p in ekf_slam::bearing_only_report::generate(&args)? {
                 println!("wrote {}", p.display());

@@ -4,11 +4,11 @@ description: >-
   q1_long_loop_dense (same path, landmarks and seed; IDs supplied) where each reported ID is
   replaced by another landmark's with probability 0.05. The innovation gate (χ²₂ at 0.999)
   rejects pairings that do not fit, and a new ID is tentative until seen 3 times within 5
-  scans, so a landmark first placed from a wrong ID is removed and placed again. Filter
-  motion noise = simulation noise; observation noise σ ×1.5 the simulation's, the smallest
-  inflation that keeps the 30-run average NEES of this EKF-SLAM loop near its χ² band
-  (with the exact σ it is ≈5 instead of 3: the EKF's linearization makes it overconfident;
-  see docs/association.md).
+  scans, so a landmark first placed from a wrong ID is removed and placed again. The filter
+  is tuned to be consistent on the fault-free run (30-run average NEES inside its χ² band):
+  First-Estimates Jacobians, motion noise = simulation noise, observation σ ×1.3 (with the
+  exact σ and standard Jacobians the average NEES is ≈5 instead of 3: see
+  docs/association.md).
 seed: 1
 simulation:
   landmarks:   # every 4 m of arc length, alternately 4 m left (inside) / right (outside) of the path
@@ -80,13 +80,14 @@ simulation:
     wrong_id_fraction: 0.05
     range_bias_m: 0.0
     bearing_bias_rad: 0.0
-filter:   # motion noise = simulation's; observation σ ×1.5 (EKF linearization, see description)
+filter:   # consistent on the fault-free run: FEJ, motion noise = simulation's, observation σ ×1.3
   motion_model: velocity
   motion_noise_std: { v_mps: 0.1, omega_radps: 0.017453292519943295 }
-  observation_noise_std: { range_m: 0.15000000000000002, bearing_rad: 0.1308996938995747 }
+  observation_noise_std: { range_m: 0.13, bearing_rad: 0.11344640137963142 }
   initial_pose_std: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }
   association: known
   mahalanobis_threshold: 9.0
+  jacobians: first_estimates
   innovation_gate_probability: 0.999
   confirm_count: 3
   confirm_window_scans: 5

@@ -179,7 +179,7 @@ fn filter_sections_are_well_formed() {
         };
         // Q5 wrong IDs: observation σ inflated against the EKF's overconfidence.
         let ratio_obs = match stem.as_str() {
-            "q5_long_loop_dense_wrong_ids" => 1.5,
+            "q5_long_loop_dense_wrong_ids" => 1.3,
             _ => ratio,
         };
         let o = s.sim.odometry_noise_std;
