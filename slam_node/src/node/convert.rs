@@ -35,6 +35,7 @@ use nalgebra::Matrix3;
 use super::diagnostics::DropReason;
 use super::input_queue::{DetectionBatch, OdometrySample};
 use crate::angle::wrap_angle;
+use crate::bearing_only::HypothesisView;
 use crate::config::ObservationNoiseStd;
 use crate::filter::{EkfSlam, LandmarkView, Observation, SensorSetup};
 use crate::observation_model::SensorMount;
@@ -298,6 +299,12 @@ pub const NS_ELLIPSES: &str = "landmark_ellipses";
 /// Marker namespace of the ID labels (`TEXT_VIEW_FACING`, id = state index).
 pub const NS_LABELS: &str = "landmark_labels";
 
+/// Marker namespace of the bearing-only hypotheses' means (one `SPHERE_LIST`, id 0, each
+/// point's alpha grows with its hypothesis weight).
+pub const NS_HYPOTHESES: &str = "landmark_hypotheses";
+/// Marker namespace of the hypotheses' 95 % ellipses (one `LINE_LIST`, id 0).
+pub const NS_HYPOTHESIS_ELLIPSES: &str = "landmark_hypothesis_ellipses";
+
 /// Segments per ellipse for `n` landmarks under `style`.
 pub fn ellipse_segments_for(style: &MarkerStyle, n: usize) -> usize {
     let wanted = style.ellipse_segments.max(8);
@@ -402,6 +409,68 @@ pub fn landmark_markers(
         markers.push(label);
     }
     MarkerArray { markers }
+}
+
+/// Live bearing-only hypotheses (the cone of the undelayed initialization, and its
+/// pruning) in their own namespaces, to append after [`landmark_markers`]. With none left,
+/// `DELETE`s of the two markers when some were shown before (`had_before`), else nothing.
+pub fn hypothesis_markers(
+    hypotheses: &[HypothesisView],
+    stamp: Time,
+    frame: &str,
+    style: &MarkerStyle,
+    had_before: bool,
+) -> Vec<Marker> {
+    let header = Header::new(stamp, frame);
+    if hypotheses.is_empty() {
+        if !had_before {
+            return Vec::new();
+        }
+        return [NS_HYPOTHESES, NS_HYPOTHESIS_ELLIPSES]
+            .into_iter()
+            .map(|ns| {
+                let mut m = marker(&header, ns, 0, Marker::SPHERE_LIST);
+                m.action = Marker::DELETE;
+                m
+            })
+            .collect();
+    }
+    let mut means = marker(&header, NS_HYPOTHESES, 0, Marker::SPHERE_LIST);
+    means.scale = Vector3::new(0.15, 0.15, 0.15);
+    means.color = ColorRGBA::new(1.0, 0.6, 0.1, 1.0);
+    means.points = hypotheses
+        .iter()
+        .map(|h| Point::new(h.x_m, h.y_m, 0.0))
+        .collect();
+    means.colors = hypotheses
+        .iter()
+        .map(|h| {
+            let w = if h.weight.is_finite() {
+                h.weight.clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            ColorRGBA::new(1.0, 0.6, 0.1, (0.25 + 0.75 * w) as f32)
+        })
+        .collect();
+    let segments = ellipse_segments_for(style, hypotheses.len());
+    let mut ellipses = marker(&header, NS_HYPOTHESIS_ELLIPSES, 0, Marker::LINE_LIST);
+    ellipses.scale = Vector3::new(0.02, 0.0, 0.0);
+    ellipses.color = ColorRGBA::new(1.0, 0.6, 0.1, 0.7);
+    for h in hypotheses {
+        let view = LandmarkView {
+            id: h.landmark_id,
+            x_m: h.x_m,
+            y_m: h.y_m,
+            covariance: h.covariance,
+            observations: h.observations,
+        };
+        for w in ellipse_points(&view, segments).windows(2) {
+            ellipses.points.push(w[0]);
+            ellipses.points.push(w[1]);
+        }
+    }
+    vec![means, ellipses]
 }
 
 /// The joint state as `ekf_slam_msgs/SlamState`: the full covariance while the map has at
@@ -752,6 +821,50 @@ mod tests {
         // 1000 landmarks stay within the point budget.
         assert_eq!(ellipse_segments_for(&style, 1000), 10);
         assert_eq!(ellipse_segments_for(&style, 100_000), 8);
+    }
+
+    #[test]
+    fn hypotheses_have_their_own_namespace_and_vanish_when_pruned() {
+        use crate::bearing_only::PendingKind;
+        let h = |w: f64, x: f64| HypothesisView {
+            landmark_id: 3,
+            weight: w,
+            x_m: x,
+            y_m: 1.0,
+            covariance: nalgebra::Matrix2::new(0.2, 0.0, 0.0, 0.05),
+            observations: 1,
+            kind: PendingKind::Range {
+                index: 0,
+                initial_range_m: x,
+                initial_sigma_m: 0.3 * x,
+            },
+        };
+        let style = MarkerStyle {
+            max_labels: 1,
+            ellipse_segments: 24,
+            ellipse_point_budget: 20_000,
+        };
+        let live = hypothesis_markers(
+            &[h(0.7, 2.0), h(0.3, 6.0)],
+            Time::ZERO,
+            "map",
+            &style,
+            false,
+        );
+        assert_eq!(live.len(), 2);
+        assert_eq!(live[0].ns, NS_HYPOTHESES);
+        assert_eq!(live[0].points.len(), 2);
+        assert_eq!(live[0].colors.len(), 2);
+        assert!(
+            live[0].colors[0].a > live[0].colors[1].a,
+            "heavier is more opaque"
+        );
+        assert_eq!(live[1].ns, NS_HYPOTHESIS_ELLIPSES);
+        assert_eq!(live[1].points.len(), 2 * 24 * 2);
+        let gone = hypothesis_markers(&[], Time::ZERO, "map", &style, true);
+        assert_eq!(gone.len(), 2);
+        assert!(gone.iter().all(|m| m.action == Marker::DELETE));
+        assert!(hypothesis_markers(&[], Time::ZERO, "map", &style, false).is_empty());
     }
 
     #[test]

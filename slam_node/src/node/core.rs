@@ -41,6 +41,8 @@ pub(crate) struct Core {
     check: DetectionCheck,
     path: PathBuffer,
     marker_count: usize,
+    /// Whether the last `slam/landmarks` carried bearing-only hypotheses.
+    hypotheses_shown: bool,
     /// The estimate changed since the last pose publication.
     pub pose_dirty: bool,
     /// The path changed since its last publication.
@@ -83,6 +85,7 @@ impl Core {
             check,
             path,
             marker_count: 0,
+            hypotheses_shown: false,
             pose_dirty: false,
             path_dirty: false,
             markers_dirty: false,
@@ -330,9 +333,18 @@ impl Core {
             ellipse_segments: n.ellipse_segments,
             ellipse_point_budget: n.ellipse_point_budget,
         };
-        let markers =
+        let mut markers =
             convert::landmark_markers(&landmarks, stamp, &n.map_frame, &style, self.marker_count);
         self.marker_count = landmarks.len();
+        let hypotheses = self.filter.hypotheses();
+        markers.markers.extend(convert::hypothesis_markers(
+            &hypotheses,
+            stamp,
+            &n.map_frame,
+            &style,
+            self.hypotheses_shown,
+        ));
+        self.hypotheses_shown = !hypotheses.is_empty();
         self.markers_dirty = false;
         markers
     }
