@@ -402,7 +402,7 @@ async fn main() {
             sorted[sorted.len() - 1]
         );
         println!(
-            "sustained, window {} pairs, {:.1} s: {applied}/{sent} detection messages applied = \
+            "sustained, window {} messages, {:.1} s: {applied}/{sent} detection messages applied = \
              {msgs_per_s:.0} messages/s = {dets_per_s:.0} detections/s; dropped {dropped}",
             o.window, elapsed
         );
