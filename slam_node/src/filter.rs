@@ -320,6 +320,18 @@ impl EkfSlam {
             .map(|s| self.view_of(s))
     }
 
+    /// State indices of the robot and the point landmarks, in state order:
+    /// `[0, 1, 2, o₁, o₁+1, …]`. Bearing-only hypotheses and inverse-depth features are
+    /// left out; selecting these rows and columns of `(x, P)` is their exact marginal.
+    pub fn point_state_indices(&self) -> Vec<usize> {
+        let mut idx = vec![0, 1, 2];
+        for s in self.slots.iter().filter(|s| s.kind.is_point()) {
+            idx.push(s.offset);
+            idx.push(s.offset + 1);
+        }
+        idx
+    }
+
     /// One landmark by map ID.
     pub fn landmark(&self, id: u32) -> Option<LandmarkView> {
         self.by_id.get(&id).map(|&k| self.view_of(&self.slots[k]))

@@ -486,14 +486,18 @@ pub fn slam_state(
         .landmark_ids()
         .map(|id| i32::try_from(id).unwrap_or(i32::MAX))
         .collect();
-    let mean = filter.mean().to_vec();
-    let p = |i: usize, j: usize| filter.covariance_at(i, j);
+    // Robot and point landmarks only: live bearing-only hypotheses have no map ID yet and
+    // are shown as markers; dropping their rows and columns is their exact marginal.
+    let idx = filter.point_state_indices();
+    let all = filter.mean();
+    let mean: Vec<f64> = idx.iter().map(|&i| all[i]).collect();
+    let p = |i: usize, j: usize| filter.covariance_at(idx[i], idx[j]);
     let built = if ids.len() <= full_max_landmarks {
         SlamState::full_from_fn(header, ids, mean, p)
     } else {
         SlamState::blocks_from_fn(header, ids, mean, p)
     };
-    built.expect("the filter's mean and covariance have matching sizes")
+    built.expect("ids, mean and covariance come from the same index list")
 }
 
 /// REP-105 `map → odom` from the estimated `map → base` pose and the odometry's
@@ -821,6 +825,28 @@ mod tests {
         // 1000 landmarks stay within the point budget.
         assert_eq!(ellipse_segments_for(&style, 1000), 10);
         assert_eq!(ellipse_segments_for(&style, 100_000), 8);
+    }
+
+    #[test]
+    fn slam_state_of_a_bearing_only_filter_leaves_hypotheses_out() {
+        let mut cfg = crate::workload::bench_config(crate::config::AssociationMode::Known);
+        cfg.measurement = crate::config::MeasurementKind::BearingOnly;
+        let mut f = EkfSlam::new(&cfg, [0.0, 0.0, 0.0]).unwrap();
+        let obs = |id| Observation {
+            range_m: 0.0,
+            bearing_rad: 0.3,
+            id: Some(id),
+        };
+        f.update(&[obs(1)]).unwrap();
+        assert!(
+            f.hypothesis_count() > 1,
+            "the first sighting opens hypotheses"
+        );
+        assert_eq!(f.landmark_count(), 0);
+        let s = slam_state(&f, Time::ZERO, "map", 50);
+        assert_eq!(s.mean.len(), 3);
+        assert!(s.landmark_ids.is_empty());
+        assert_eq!(s.covariance.len(), 9);
     }
 
     #[test]
