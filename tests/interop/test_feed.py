@@ -71,16 +71,21 @@ def run_feed(peer, launcher, world, ids=True, extra=None):
         if extra:
             extra(k, ev, feed)
     final = events[-1][1]
-    wait_until(lambda: launcher.assert_alive() or any(
-        stamp_ns(m.header.stamp) == final for m in feed.state.msgs), 30,
-        f"slam/state at the final stamp {final}", on_timeout=launcher.describe)
-    wait_until(lambda: any(stamp_ns(m.header.stamp) == final for m in feed.pose.msgs), 10,
-               "slam/pose at the final stamp", on_timeout=launcher.describe)
+    last_scan = max(ev[1] for ev in events if ev[0] == "scan")
+    wait_until(lambda: any(stamp_ns(m.header.stamp) == final for m in feed.pose.msgs), 30,
+               "slam/pose at the final stamp", on_timeout=launcher.describe,
+               check=launcher.assert_alive)
+    # slam/state changes with the map only (after a scan), throttled: its last stamp is
+    # that of the estimate when it went out, somewhere in [last scan, final].
+    wait_until(lambda: any(stamp_ns(m.header.stamp) >= last_scan for m in feed.state.msgs), 15,
+               "slam/state after the last scan", on_timeout=launcher.describe,
+               check=launcher.assert_alive)
     return feed, final
 
 
 def final_msgs(feed, final):
-    state = [m for m in feed.state.msgs if stamp_ns(m.header.stamp) == final][-1]
+    """The newest slam/state and the last slam/pose at the final stamp."""
+    state = max(feed.state.msgs, key=lambda m: stamp_ns(m.header.stamp))
     pose = [m for m in feed.pose.msgs if stamp_ns(m.header.stamp) == final][-1]
     return state, pose
 
@@ -141,7 +146,8 @@ def test_unknown_ids_nearest_neighbour(peer, launcher):
     L = len(state.landmark_ids)
     assert state.covariance_layout == SlamState.COVARIANCE_BLOCKS
     p = slam_state_covariance(state.covariance_layout, state.covariance, L)
-    assert np.allclose(p[:3, :3], pose_cov_blocks(pose.pose.covariance)[1], rtol=1e-12, atol=1e-15)
+    same = [m for m in feed.pose.msgs if m.header.stamp == state.header.stamp][-1]
+    assert np.allclose(p[:3, :3], pose_cov_blocks(same.pose.covariance)[1], rtol=1e-12, atol=1e-15)
     for l in range(L):
         blk = p[3 + 2 * l:5 + 2 * l, 3 + 2 * l:5 + 2 * l]
         assert asymmetry(blk) < 1e-12 and is_psd(blk) and blk[0, 0] > 0

@@ -1,13 +1,13 @@
 """sim_node + slam_node as separate processes, observed by rclpy (Fast DDS) and Cyclone DDS.
 
-One run of the lab_yard scenario (32 s simulated, at 8× real time) in the namespace
+One run of the lab_yard scenario (32 s simulated, at 4× real time) in the namespace
 /robot1 with the detections topic remapped on both nodes, launched as a user would:
 
   slam_node --ros-args -r __ns:=/robot1 -r landmark_detections:=sensors/landmarks \
       --params-file config/slam_node.yaml --params-file <lab_yard filter section> \
       -p use_sim_time:=true
   sim_node --ros-args -r __ns:=/robot1 -r landmark_detections:=sensors/landmarks \
-      --params-file config/sim_node.yaml -p scenario:=lab_yard -p speed:=8.0 \
+      --params-file config/sim_node.yaml -p scenario:=lab_yard -p speed:=4.0 \
       -p min_subscribers:=2
 
 Every output is recorded from before the start (rclpy subscribes first; the simulator waits
@@ -32,7 +32,7 @@ from geometry import (POSE_XY_YAW, POSE_Z_ROLL_PITCH, Transform, asymmetry, is_p
 NS = "/robot1"
 DETECTIONS = f"{NS}/sensors/landmarks"
 SCENARIO = "lab_yard"
-SPEED = 8.0
+SPEED = 4.0
 
 T = {  # topic -> (ROS type name, python type import path)
     f"{NS}/odom": ("nav_msgs/msg/Odometry", "nav_msgs.msg.Odometry"),
@@ -131,22 +131,24 @@ class PairRun:
                    f"the {self.steps}-step run (odom + slam/pose up to t = {self.final_ns / 1e9} s)",
                    poll=0.1, on_timeout=self.describe)
         # Let the rate-limited outputs (path, map, state, evaluation) catch up.
-        wait_until(lambda: self._latest(f"{NS}/slam/state") >= self.final_ns
+        wait_until(lambda: self._snapshot() and self._latest(f"{NS}/slam/state") >= self.final_ns
                    and self._latest(f"{NS}/evaluation") >= self.final_ns
                    and self._latest(f"{NS}/slam/path") >= self.final_ns, 15,
                    "slam/state, slam/path and evaluation at the final stamp", poll=0.1,
                    on_timeout=self.describe)
+        if self.graph is None:  # not every node was seen during the run
+            self._snapshot(force=True)
         self.graph_after = self.peer.topic_types()
 
-    def _snapshot(self):
+    def _snapshot(self, force=False):
         node = self.peer.node
         names = node.get_node_names_and_namespaces()
         for n in ("slam_node", "sim_node", "evaluator"):
             if n not in self.node_seen and (n, NS) in names:
                 self.node_seen[n] = time.monotonic() - self.t_sim
         done = len(self.rec[f"{NS}/odom"])
-        if self.graph is None and (done >= 3 * self.steps // 4 or (
-                done >= self.steps // 4 and len(self.node_seen) == 3)):
+        if self.graph is None and (force or (done >= self.steps // 4
+                                             and len(self.node_seen) == 3)):
             self.graph = self.peer.topic_types()
             self.publishers = {t: node.get_publishers_info_by_topic(t) for t in self.graph}
             self.nodes = set(node.get_node_names_and_namespaces())
@@ -296,6 +298,16 @@ def test_publishers_are_our_nodes(run):
             problems.append(f"node {NS}/{n} not in the graph ({sorted(run.nodes)}); first seen "
                             f"{run.node_seen.get(n, 'never')} s after sim_node started")
     assert not problems, fail_with(run, "\n".join(problems))
+
+
+@known_issue("now and then (~1 full suite run in 10, under load) rclpy sees sim_node's and the "
+             "evaluator's endpoints but not their nodes for seconds (publishers listed as "
+             "_CREATED_BY_BARE_DDS_APP_): their ros_discovery_info sample reaches Fast DDS late")
+def test_nodes_visible_within_2_s(run):
+    late = {n: round(t, 2) for n, t in run.node_seen.items() if t > 2.0}
+    never = sorted({"slam_node", "sim_node", "evaluator"} - set(run.node_seen))
+    assert not late and not never, (f"seen by rclpy only this long (s) after sim_node started: "
+                                     f"{late}; never seen: {never}")
 
 
 @known_issue("when the evaluator finishes (end of the run) it closes its node and drops its "
