@@ -298,7 +298,7 @@ impl EkfSlam {
     /// Unknown-ID association of one scan with the configured sensor, without fusing
     /// anything (benchmarks, diagnostics): one decision per observation, `None` for an
     /// invalid observation. The counters and the spatial index are updated; the estimate
-    /// is not. With known IDs, every valid observation is [`UnknownDecision::New`] or
+    /// is not. With known IDs, every valid observation is `UnknownDecision::New` or
     /// `Existing` by its ID, after the innovation gate.
     pub fn associate_only(
         &mut self,

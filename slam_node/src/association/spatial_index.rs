@@ -30,7 +30,7 @@
 //!
 //! # Incremental maintenance
 //!
-//! Each entry remembers the position it was filed under. [`SpatialIndex::sync`] walks the
+//! Each entry remembers the position it was filed under. `SpatialIndex::sync` walks the
 //! map once per scan (O(n) comparisons of two floats, no Mahalanobis test, no hashing for
 //! unmoved landmarks): new landmarks are filed, removed ones dropped, and a landmark that
 //! has drifted more than `slack = cell/4` from its filed position is re-filed. Queries add
