@@ -148,7 +148,7 @@ pub enum QueueError {
     },
     /// A late detection older than `max_latency_s` behind the last odometry.
     #[error(
-        "detection stamp {stamp_ns} ns is more than the allowed latency behind the odometry          at {odometry_ns} ns"
+        "detection stamp {stamp_ns} ns is more than the allowed latency behind the odometry at {odometry_ns} ns"
     )]
     DetectionTooOld {
         /// The message's stamp.
