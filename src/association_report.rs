@@ -45,6 +45,18 @@ pub const WRONG_IDS: &str = "q5_long_loop_dense_wrong_ids";
 /// A landmark re-detected after this long unseen marks the loop closure (s): a landmark
 /// stays in range for at most ≈ 20 s of the 172 s loop.
 pub const REVISIT_S: f64 = 60.0;
+/// The seed of the case where nearest neighbour and JCBB differ at loop closure (with
+/// `M_DIST_TH = new_landmark_threshold = 9`; found in a 20-seed search, see the report).
+pub const DIFFERING_SEED: u64 = 3;
+
+/// The scenario of the differing case: the handout's gate, "create new" = associate.
+pub fn differing_case(scenario: &Scenario) -> Scenario {
+    let mut s = scenario.clone();
+    s.filter.mahalanobis_threshold = 9.0;
+    s.filter.new_landmark_threshold = None;
+    s
+}
+
 /// Tolerance on the final map: every truth landmark matched and at most this many spurious
 /// confirmed landmarks. Clutter (mean 1 per scan, uniform over the 314 m² of the sensor
 /// disc) that lands again in the gate of its own tentative landmark twice within the
@@ -648,7 +660,7 @@ fn f3(v: f64) -> String {
 
 fn agg_row(label: &str, a: &Aggregate) -> String {
     format!(
-        "| {label} | {} | {}/{} | {} | {} | {} | {:.1} | {} / {} | {:.1} [{}, {}] | {:.1} | {:.1} | {} | {} |\n",
+        "| {label} | {} | {}/{} | {} | {} | {} | {:.1} | {} / {} | {:.1} [{}, {}] | {}/{} | {:.1} | {:.1} | {} | {} |\n",
         a.lc_real_wrong,
         a.lc_runs_with_real_wrong,
         a.runs,
@@ -661,6 +673,8 @@ fn agg_row(label: &str, a: &Aggregate) -> String {
         a.map_mean,
         a.map_min,
         a.map_max,
+        a.map_within_tolerance,
+        a.runs,
         a.spurious,
         a.landmarks_missed,
         f3(a.position_rmse_m),
@@ -668,7 +682,7 @@ fn agg_row(label: &str, a: &Aggregate) -> String {
     )
 }
 
-const AGG_HEADER: &str = "| configuration | LC real→wrong | runs with LC real→wrong | real→wrong | clutter fused | real→clutter-born | wrong (evaluator, mean) | precision / recall | confirmed map mean [min, max] | spurious | landmarks missed | position RMSE m | max JCBB nodes/scan |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+const AGG_HEADER: &str = "| configuration | LC real→wrong | runs with LC real→wrong | real→wrong | clutter fused | real→clutter-born | wrong (evaluator, mean) | precision / recall | confirmed map mean [min, max] | maps within tolerance | spurious | landmarks missed | position RMSE m | max JCBB nodes/scan |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
 
 /// Everything the report is written from.
 pub struct Results {
@@ -682,6 +696,11 @@ pub struct Results {
     pub jcbb: Vec<AssocRun>,
     /// Sweep: per `M_DIST_TH` of [`SWEEP`], NN then JCBB aggregates.
     pub sweep: Vec<(f64, Aggregate, Aggregate)>,
+    /// The configuration where the two differ: [`DIFFERING_SEED`] with
+    /// `M_DIST_TH = new_landmark_threshold = 9` (NN, JCBB).
+    pub differing: (AssocRun, AssocRun),
+    /// The differing case's configuration over all the seeds (NN, JCBB).
+    pub differing_seeds: (Aggregate, Aggregate),
     /// The wrong-ID experiment.
     pub wrong_ids: WrongIds,
     /// Its scenario.
@@ -696,7 +715,12 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
         .max(1);
     let nn_s = Scenario::load_arg(DENSE_NN)?;
     let jcbb_s = Scenario::load_arg(DENSE_JCBB)?;
-    let mut scenarios = vec![nn_s.clone(), jcbb_s.clone()];
+    let mut scenarios = vec![
+        nn_s.clone(),
+        jcbb_s.clone(),
+        differing_case(&nn_s),
+        differing_case(&jcbb_s),
+    ];
     for m in SWEEP {
         scenarios.push(with_threshold(&nn_s, m));
         scenarios.push(with_threshold(&jcbb_s, m));
@@ -704,6 +728,8 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
     let mut runs = run_seeds(&scenarios, args.seeds, threads)?.into_iter();
     let nn = runs.next().expect("nn");
     let jcbb = runs.next().expect("jcbb");
+    let differing_nn = runs.next().expect("differing nn");
+    let differing_jcbb = runs.next().expect("differing jcbb");
     let sweep = SWEEP
         .iter()
         .map(|&m| {
@@ -714,12 +740,19 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
         .collect();
     let w = Scenario::load_arg(WRONG_IDS)?;
     let wrong = wrong_ids(&w, args.runs.max(1), threads)?;
+    let differing = (
+        run_one(&differing_case(&nn_s), DIFFERING_SEED)?,
+        run_one(&differing_case(&jcbb_s), DIFFERING_SEED)?,
+    );
+    let differing_seeds = (aggregate(&differing_nn), aggregate(&differing_jcbb));
     Ok(Results {
         seeds: args.seeds,
         nn_scenario: nn_s,
         nn,
         jcbb,
         sweep,
+        differing,
+        differing_seeds,
         wrong_ids: wrong,
         wrong_ids_scenario: w,
     })
@@ -729,18 +762,6 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
 pub fn generate(args: &AssociationArgs) -> Result<Vec<PathBuf>, ReportError> {
     let r = collect(args)?;
     write(&r, &args.out)
-}
-
-/// The seed where NN and JCBB differ most in loop-closure wrong associations (for the
-/// timeline figure); the first seed if they never differ.
-fn showcase(r: &Results) -> usize {
-    (0..r.nn.len())
-        .max_by_key(|&i| {
-            let d =
-                r.nn[i].loop_closure.real_wrong as i64 - r.jcbb[i].loop_closure.real_wrong as i64;
-            (d, -(i as i64))
-        })
-        .unwrap_or(0)
 }
 
 /// Writes the report of `r` under `out`.
@@ -808,19 +829,19 @@ pub fn write(r: &Results, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
             None,
         )?,
     )?;
-    let k = showcase(r);
+    let (dn, dj) = &r.differing;
     put(
         "q5_timeline.svg",
         &timeline_svg(
-            &r.nn[k],
-            &r.jcbb[k],
+            dn,
+            dj,
             &format!(
-                "Position error, seed {} (M_DIST_TH = {})",
-                r.nn[k].seed, r.nn_scenario.filter.mahalanobis_threshold
+                "Position error, seed {} with M_DIST_TH = new_landmark_threshold = 9",
+                dn.seed
             ),
         )?,
     )?;
-    let md = markdown(r, k);
+    let md = markdown(r);
     let p = out.join("association.md");
     write_text(&p, &md)?;
     written.push(p);
@@ -828,7 +849,7 @@ pub fn write(r: &Results, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
 }
 
 /// The markdown report.
-pub fn markdown(r: &Results, showcase_seed: usize) -> String {
+pub fn markdown(r: &Results) -> String {
     let nn = aggregate(&r.nn);
     let jc = aggregate(&r.jcbb);
     let f = &r.nn_scenario.filter;
@@ -923,10 +944,34 @@ pub fn markdown(r: &Results, showcase_seed: usize) -> String {
             b.confirmed_map
         ));
     }
+    let (dn, dj) = &r.differing;
     s.push_str(&format!(
-        "\n![position error](figures/q5_timeline.svg)\n\n*Position error of seed {} \
-         (the seed where the two differ most at loop closure).*\n\n",
-        r.nn[showcase_seed].seed
+        "\n### Where they differ\n\nThe two associators take different decisions only \
+         when a detection has several landmarks in its gate, which on this loop needs a \
+         landmark with a close duplicate. One such case (found by running 20 seeds with the \
+         handout's gate M_DIST_TH = 9 and `new_landmark_threshold` = M_DIST_TH, so that \
+         ambiguous detections may still create landmarks; the case is `DIFFERING_SEED`): \
+         seed {}. At t ≈ 88 s a landmark \
+         and its duplicate are both in the gate of two detections; greedy nearest \
+         neighbour takes the individually closest pair, JCBB the jointly most compatible \
+         assignment, and the two filters part. At loop closure nearest neighbour fuses {} \
+         real detections into wrong landmarks and ends {:.2} m off with {} confirmed \
+         landmarks; JCBB fuses {} and ends {:.2} m off with {}. Over the {} seeds of that \
+         configuration nearest neighbour erred at loop closure in {} runs ({} detections), \
+         JCBB in {} ({}); the other failures are shared.\n\n\
+         ![position error](figures/q5_timeline.svg)\n\n",
+        dn.seed,
+        dn.loop_closure.real_wrong,
+        dn.summary.final_position_error_m,
+        dn.confirmed_map,
+        dj.loop_closure.real_wrong,
+        dj.summary.final_position_error_m,
+        dj.confirmed_map,
+        r.differing_seeds.0.runs,
+        r.differing_seeds.0.lc_runs_with_real_wrong,
+        r.differing_seeds.0.lc_real_wrong,
+        r.differing_seeds.1.lc_runs_with_real_wrong,
+        r.differing_seeds.1.lc_real_wrong,
     ));
     s.push_str("## Sweep of M_DIST_TH\n\n");
     s.push_str(
@@ -945,45 +990,76 @@ pub fn markdown(r: &Results, showcase_seed: usize) -> String {
     );
     s.push_str(&sweep_answer(r));
     s.push_str(&wrong_ids_section(r));
+    s.push_str(PERFORMANCE);
     s
 }
 
+/// The benchmark section (static: timings are taken on a quiet machine with criterion).
+const PERFORMANCE: &str = "\n## Performance\n\n\
+`cargo bench -p slam_node --no-default-features --bench association` times one scan of 20 \
+detections (the landmarks nearest the robot, offset by 0.3σ) against grid maps of 100, 500 \
+and 2000 landmarks spaced 4 m (`slam_node::association::workload`), association only \
+(`EkfSlam::associate_only`, nothing fused): `association_nn` and `association_jcbb` take \
+their candidates from the spatial index, `association_nn_all_candidates` tests every \
+landmark (the O(n)-per-detection reference). The index keeps ≈ 1 candidate per detection \
+at every map size; what grows with the map is its O(n) per-scan synchronisation (two float \
+compares per landmark) and the square of cells a query visits, which is sized by the largest \
+landmark σ in the map. Record the criterion figures beside the filter's \
+(`cargo bench -p slam_node --no-default-features --bench filter`).\n";
+
 fn sweep_answer(r: &Results) -> String {
-    // The gate that minimizes wrong associations + spurious + missed landmarks, per method.
-    let score = |a: &Aggregate| a.wrong_associations + a.spurious + a.landmarks_missed;
     let best = |nn: bool| {
         r.sweep
             .iter()
             .map(|(m, a, b)| (*m, if nn { *a } else { *b }))
-            .min_by(|x, y| score(&x.1).total_cmp(&score(&y.1)))
+            .min_by(|x, y| x.1.position_rmse_m.total_cmp(&y.1.position_rmse_m))
             .expect("non-empty sweep")
     };
     let (mn, an) = best(true);
     let (mj, aj) = best(false);
     let small = &r.sweep[0];
+    let nine = r.sweep.iter().find(|x| x.0 == 9.0).unwrap_or(&r.sweep[0]);
     let large = &r.sweep[r.sweep.len() - 1];
+    let same = r.sweep.iter().all(|(_, a, b)| {
+        a.lc_runs_with_real_wrong
+            .abs_diff(b.lc_runs_with_real_wrong)
+            <= 1
+            && (a.position_rmse_m - b.position_rmse_m).abs() < 0.1 * a.position_rmse_m.max(0.01)
+    });
     format!(
-        "**Answer (from the sweep).** A small gate rejects true re-observations: at \
-         M_DIST_TH = {} nearest neighbour's recall is {} and its confirmed map holds {:.1} \
-         landmarks for {} true (duplicates of landmarks whose detections fell outside the \
-         gate). A large gate accepts clutter and neighbours: at M_DIST_TH = {} it fuses {} \
-         clutter detections (NN) and makes {:.1} wrong associations per run. By wrong \
-         associations + spurious + missed landmarks the best gate is M_DIST_TH = {mn} for \
-         nearest neighbour ({:.1} wrong, {:.1} spurious, {:.1} missed per run) and {mj} for \
-         JCBB ({:.1}, {:.1}, {:.1}).\n\n",
+        "**Answer (from the sweep).** The gate trades lost re-observations against \
+         accepted clutter. Too small: at M_DIST_TH = {} nearest neighbour's recall drops to \
+         {} (true re-observations fall outside the gate). Too large: at M_DIST_TH = {} it \
+         fuses {} clutter detections in {} runs, errs at loop closure in {}/{} runs and \
+         its map holds {:.1} landmarks for {}. The position RMSE is lowest at M_DIST_TH = \
+         {mn} for nearest neighbour ({} m, recall {}, loop-closure errors in {}/{} runs) and \
+         at {mj} for JCBB ({} m, {}/{} runs); the handout's 9 (χ²₂ at 98.9 %) already \
+         admits enough clutter to derail {}/{} runs (position RMSE {} m). {}\n\n",
         small.0,
         f3(small.1.recall),
-        small.1.map_mean,
-        r.nn.first().map_or(0, |x| x.landmarks_total),
         large.0,
         large.1.clutter_fused,
-        large.1.wrong_associations,
-        an.wrong_associations,
-        an.spurious,
-        an.landmarks_missed,
-        aj.wrong_associations,
-        aj.spurious,
-        aj.landmarks_missed,
+        large.1.runs,
+        large.1.lc_runs_with_real_wrong,
+        large.1.runs,
+        large.1.map_mean,
+        r.nn.first().map_or(0, |x| x.landmarks_total),
+        f3(an.position_rmse_m),
+        f3(an.recall),
+        an.lc_runs_with_real_wrong,
+        an.runs,
+        f3(aj.position_rmse_m),
+        aj.lc_runs_with_real_wrong,
+        aj.runs,
+        nine.1.lc_runs_with_real_wrong,
+        nine.1.runs,
+        f3(nine.1.position_rmse_m),
+        if same {
+            "Nearest neighbour and JCBB follow each other at every gate: on this loop the \
+             choice of gate matters far more than the choice of associator."
+        } else {
+            "At some gates JCBB and nearest neighbour differ noticeably (see the table)."
+        }
     )
 }
 

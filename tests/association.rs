@@ -65,13 +65,13 @@ fn bad_association_keys_name_the_parameter() {
             "confirm_count",
         ),
         (
-            "  mahalanobis_threshold: 9.0\n",
-            "  mahalanobis_threshold: 9.0\n  innovation_gate_probability: 1.5\n",
+            "  mahalanobis_threshold: 6.0\n",
+            "  mahalanobis_threshold: 6.0\n  innovation_gate_probability: 1.5\n",
             "innovation_gate_probability",
         ),
         (
-            "  mahalanobis_threshold: 9.0\n",
-            "  mahalanobis_threshold: 9.0\n  innovation_gate_probability: 0.0\n",
+            "  mahalanobis_threshold: 6.0\n",
+            "  mahalanobis_threshold: 6.0\n  innovation_gate_probability: 0.0\n",
             "innovation_gate_probability",
         ),
         (

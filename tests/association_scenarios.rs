@@ -16,7 +16,7 @@ fn load(name: &str) -> Scenario {
     Scenario::load_arg(name).unwrap()
 }
 
-/// On the shipped configuration (M_DIST_TH = 9, create-new gate 25, tentative 3-in-5):
+/// On the shipped configuration (M_DIST_TH = 6, create-new gate 25, tentative 3-in-5):
 /// JCBB makes no more loop-closure mistakes than nearest neighbour on any seed, none on
 /// the scenario's own seed, and its map holds the true number of landmarks within the
 /// stated tolerance (every landmark, at most `MAP_SPURIOUS_TOLERANCE` confirmed clutter).
@@ -57,15 +57,17 @@ fn loop_closure_with_clutter_and_missed_detections() {
 }
 
 /// A loop closure where nearest neighbour goes wrong and JCBB does not: seed 3 with the
-/// create-new gate equal to the association gate. A landmark and a close duplicate take
+/// handout's M_DIST_TH = 9 and the create-new gate equal to it. A landmark and a close duplicate take
 /// turns; greedy NN pairs a detection with the one JCBB's joint test rejects, and at the
 /// loop closure NN fuses real detections into the wrong landmarks.
 #[test]
 fn jcbb_avoids_a_loop_closure_error_that_nearest_neighbour_makes() {
     let mut nn = load("q5_long_loop_dense_nn");
     let mut jc = load("q5_long_loop_dense_jcbb");
-    nn.filter.new_landmark_threshold = None;
-    jc.filter.new_landmark_threshold = None;
+    for s in [&mut nn, &mut jc] {
+        s.filter.mahalanobis_threshold = 9.0;
+        s.filter.new_landmark_threshold = None;
+    }
     let a = run_one(&nn, 3).unwrap();
     let b = run_one(&jc, 3).unwrap();
     assert!(

@@ -3,9 +3,10 @@ description: >-
   Question 5 (robust association), nearest-neighbour association: the long dense loop of
   q2_long_loop_dense (same path, landmarks, seed and noise; IDs withheld) with sensor
   faults: clutter (Poisson, mean 1 per scan, uniform in range and bearing) and a detection
-  probability of 0.9. Gates M_DIST_TH = 9 (associate) and 25 (create new: a detection
-  between the two creates nothing); a new landmark is tentative until seen 3 times within
-  5 scans. The q5_long_loop_dense_nn / _jcbb pair differs only in `association`.
+  probability of 0.9. Gates M_DIST_TH = 6 (associate; ≈ χ²₂ at 95 %, the best gate of the
+  sweep in docs/association.md — the handout's 9 lets more clutter in) and 25 (create new:
+  a detection between the two creates nothing); a new landmark is tentative until seen 3
+  times within 5 scans. The q5_long_loop_dense_nn / _jcbb pair differs only in `association`.
 seed: 1
 simulation:
   landmarks:   # every 4 m of arc length, alternately 4 m left (inside) / right (outside) of the path
@@ -83,7 +84,7 @@ filter:   # course defaults: Q = 2·Q_Sim, Py = 2·Py_Sim (std ×√2)
   observation_noise_std: { range_m: 0.14142135623730953, bearing_rad: 0.1234134149488435 }
   initial_pose_std: { x_m: 0.0, y_m: 0.0, theta_rad: 0.0 }
   association: nearest_neighbour
-  mahalanobis_threshold: 9.0
+  mahalanobis_threshold: 6.0
   new_landmark_threshold: 25.0  # GATE_AUGMENT: create only if d² ≥ 25 to every landmark
   confirm_count: 3              # tentative until seen 3 times …
   confirm_window_scans: 5       # … within 5 scans (0.5 s), else removed
