@@ -11,30 +11,9 @@
 //!
 //! Domains 177 and 180, loopback only.
 
+use msgs::runtime::dds_tests_allowed as dds_allowed;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn dds_allowed(test: &str) -> bool {
-    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
-        eprintln!(
-            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
-        );
-        return false;
-    }
-    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
-    let interfaces: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    assert!(
-        interfaces.iter().all(|i| *i == "lo"),
-        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
-         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
-    );
-    true
-}
 
 fn ekf_slam() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_ekf-slam"));

@@ -18,29 +18,8 @@ use ekf_slam::monte_carlo;
 use ekf_slam::report::RunReport;
 use ekf_slam::runner::{Method, RunResult};
 use ekf_slam::scenario::Scenario;
+use msgs::runtime::dds_tests_allowed as dds_allowed;
 use sim_node::node::eval::EstimateSource;
-
-fn dds_allowed(test: &str) -> bool {
-    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
-        eprintln!(
-            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
-        );
-        return false;
-    }
-    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
-    let interfaces: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    assert!(
-        interfaces.iter().all(|i| *i == "lo"),
-        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
-         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
-    );
-    true
-}
 
 fn offline(scenario: &str, seed: u64) -> (RunReport, RunResult) {
     let s = Scenario::load_arg(scenario).unwrap();

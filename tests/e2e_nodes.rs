@@ -24,6 +24,7 @@ use msgs::ekf_slam_msgs::SlamState;
 use msgs::geometry_msgs::{Point, Pose, Quaternion};
 use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
 use msgs::nav_msgs::Odometry;
+use msgs::runtime::dds_tests_allowed as dds_allowed;
 use msgs::runtime::{make_context, pubsub, qos, ContextSettings, NodeIdentity, RosArgs};
 use msgs::std_msgs::Header;
 use msgs::visualization_msgs::{Marker, MarkerArray};
@@ -35,28 +36,6 @@ use slam_node::node::{run_slam_node, SlamNodeOptions, SlamNodeSummary, SlamProgr
 use tokio::sync::{oneshot, watch};
 
 const WAIT: Duration = Duration::from_secs(30);
-
-fn dds_allowed(test: &str) -> bool {
-    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
-        eprintln!(
-            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
-        );
-        return false;
-    }
-    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
-    let interfaces: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    assert!(
-        interfaces.iter().all(|i| *i == "lo"),
-        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
-         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
-    );
-    true
-}
 
 struct Slam {
     progress: watch::Receiver<SlamProgress>,

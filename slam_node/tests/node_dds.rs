@@ -20,6 +20,7 @@ use msgs::ekf_slam_msgs::SlamState;
 use msgs::geometry_msgs::{Pose, PoseWithCovarianceStamped};
 use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
 use msgs::nav_msgs::Odometry;
+use msgs::runtime::dds_tests_allowed as dds_allowed;
 use msgs::runtime::{make_context, pubsub, qos, ContextSettings, RosArgs};
 use msgs::std_msgs::Header;
 use msgs::visualization_msgs::{Marker, MarkerArray};
@@ -32,28 +33,6 @@ const DT_NS: i64 = 100_000_000;
 const V: f64 = 1.0;
 const W: f64 = 0.2;
 const LANDMARKS: [(i32, f64, f64); 3] = [(1, 3.0, 1.0), (2, -1.0, 4.0), (3, 2.0, 5.0)];
-
-fn dds_allowed(test: &str) -> bool {
-    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
-        eprintln!(
-            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
-        );
-        return false;
-    }
-    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
-    let interfaces: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    assert!(
-        interfaces.iter().all(|i| *i == "lo"),
-        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
-         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
-    );
-    true
-}
 
 /// True poses of the robot: the velocity model integrated exactly as the filter does.
 fn truth(steps: usize) -> Vec<[f64; 3]> {

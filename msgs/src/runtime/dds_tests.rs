@@ -22,6 +22,7 @@ use super::pubsub::{
 use super::shutdown::close_node;
 use super::{make_context, qos, ContextSettings, RosArgs};
 use crate::builtin_interfaces::Time;
+use crate::runtime::dds_tests_allowed as dds_allowed;
 
 /// `std_msgs/msg/String`, defined here only for the tests.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,28 +40,6 @@ fn msgs_time(t: ros2_client::ROSTime) -> Time {
 }
 
 const WAIT: Duration = Duration::from_secs(20);
-
-fn dds_allowed(test: &str) -> bool {
-    if std::env::var_os("EKF_SLAM_NETNS").is_none_or(|v| v != "1") {
-        eprintln!(
-            "note: skipping DDS test `{test}`: set EKF_SLAM_NETNS=1 inside `unshare -n` to run it"
-        );
-        return false;
-    }
-    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("read /proc/self/net/dev");
-    let interfaces: Vec<&str> = dev
-        .lines()
-        .skip(2)
-        .filter_map(|l| l.split(':').next())
-        .map(str::trim)
-        .collect();
-    assert!(
-        interfaces.iter().all(|i| *i == "lo"),
-        "EKF_SLAM_NETNS=1 but network interfaces {interfaces:?} are visible: run the DDS \
-         tests inside `unshare -n bash -c 'ip link set lo up; ...'`"
-    );
-    true
-}
 
 fn node_options() -> NodeOptions {
     NodeOptions::new().enable_rosout(false)
