@@ -16,4 +16,6 @@ if [ "$(id -u)" = 0 ]; then ns=(unshare --net); else ns=(unshare --net --map-roo
   # DDS tests skip themselves unless they are told they run in a private namespace.
   export EKF_SLAM_NETNS=1 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
   cargo test --workspace --all-targets --locked --offline "$@"
+  # --all-targets leaves out doctests; they run here (no filter: they are few and fast).
+  cargo test --workspace --doc --locked --offline
 ' _ "$@"
