@@ -12,12 +12,13 @@
 //! ```
 //!
 //! * **Latency**: one detection in flight at a time. For sample `i` the driver publishes the
-//!   odometry at `t_i` and waits for the node's `slam/pose` at `t_i`; then it publishes the
-//!   detections at `t_i` (`--landmarks` known-ID detections) and times until the next
-//!   `slam/pose` stamped `t_i`, which the node publishes after the update. Reported: median,
-//!   p90, p99 and max over `--samples` samples.
+//!   odometry at `t_i`, then the detections at `t_i` (`--landmarks` known-ID detections),
+//!   and times from the detections to the `slam/pose` stamped `t_i`, which the node
+//!   publishes once, after the update. Reported: median, p90, p99 and max over `--samples`
+//!   samples.
 //! * **Throughput**: detection messages published as fast as the node takes them, with at
-//!   most `--window` in flight (the driver paces on the `slam/pose` that answers each), for
+//!   most `--window` not yet applied (the driver paces on the node's progress counters,
+//!   since the node answers only the first message of a stamp with a `slam/pose`), for
 //!   `--seconds`, all stamped at the last odometry (the filter is there already, so each is
 //!   applied on arrival); reported as detection messages and single detections applied per
 //!   second, with the node's drop counters (expected 0).
@@ -310,43 +311,60 @@ async fn main() {
         // Warm-up: time origin and the first scan (initializes the map).
         let mut k = 0u64;
         publish(&d.odom, odometry(k)).await;
-        while next_pose!() != stamp(k) {}
         publish(&d.det, detections(k, o.landmarks)).await;
         while next_pose!() != stamp(k) {}
 
-        // Latency: one detection in flight.
+        // Latency: one detection in flight. The node publishes one slam/pose per stamp,
+        // after the scan at it; the odometry goes first, so the detection is the last input.
         let mut latencies = Vec::with_capacity(o.samples);
         for _ in 0..o.samples {
             k += 1;
             publish(&d.odom, odometry(k)).await;
-            while next_pose!() != stamp(k) {}
             let t0 = Instant::now();
             publish(&d.det, detections(k, o.landmarks)).await;
             while next_pose!() != stamp(k) {}
             latencies.push(t0.elapsed().as_secs_f64() * 1e3);
         }
+        let applied_by_now = progress.borrow().counters.detection_messages_applied;
+        assert_eq!(
+            applied_by_now,
+            o.samples as u64 + 1,
+            "every timed pose came after its detection was applied"
+        );
 
         // Throughput: detection messages pipelined with a window, all at the stamp of the
-        // last odometry (the filter is already there, so each is applied on arrival and
-        // answered by one slam/pose), paced on those poses.
+        // last odometry (the filter is already there, so each is applied on arrival). The
+        // node answers only the first with a slam/pose (one per stamp), so the driver paces
+        // on the node's applied-message counter instead.
         k += 1;
         publish(&d.odom, odometry(k)).await;
+        publish(&d.det, detections(k, o.landmarks)).await;
         while next_pose!() != stamp(k) {}
         let start_counters = progress.borrow().counters.clone();
+        let base = start_counters.detection_messages_applied;
         let started = Instant::now();
-        let (mut sent, mut answered) = (0u64, 0u64);
+        let mut sent = 0u64;
         while started.elapsed().as_secs_f64() < o.seconds {
-            while sent >= answered + o.window {
-                let _ = next_pose!();
-                answered += 1;
+            if sent >= o.window {
+                let need = base + sent - o.window;
+                tokio::time::timeout(
+                    WAIT,
+                    progress.wait_for(|p| p.counters.detection_messages_applied >= need),
+                )
+                .await
+                .expect("the node stopped applying detections")
+                .unwrap();
             }
             publish(&d.det, detections(k, o.landmarks)).await;
             sent += 1;
         }
-        while answered < sent {
-            let _ = next_pose!();
-            answered += 1;
-        }
+        tokio::time::timeout(
+            WAIT,
+            progress.wait_for(|p| p.counters.detection_messages_applied >= base + sent),
+        )
+        .await
+        .expect("the node did not apply everything")
+        .unwrap();
         let elapsed = started.elapsed().as_secs_f64();
         tokio::time::timeout(
             WAIT,

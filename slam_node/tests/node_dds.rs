@@ -23,6 +23,7 @@ use msgs::nav_msgs::Odometry;
 use msgs::runtime::dds_tests_allowed as dds_allowed;
 use msgs::runtime::{make_context, pubsub, qos, ContextSettings, RosArgs};
 use msgs::std_msgs::Header;
+use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::{Marker, MarkerArray};
 use slam_node::angle::wrap_angle;
 use slam_node::node::diagnostics::DropReason;
@@ -208,9 +209,14 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
         &qos::sensor_reliable(1000),
     )
     .unwrap();
+    let (tf_sub, tf_topic) =
+        pubsub::create_subscription::<TFMessage>(&mut feeder, &args, "/tf", &qos::tf()).unwrap();
     wait_subscriber(&feeder, &odom_pub, &odom_topic).await;
     wait_subscriber(&feeder, &det_pub, &det_topic).await;
     pubsub::wait_for_publisher(&feeder, &pose_sub, &pose_topic, WAIT)
+        .await
+        .unwrap();
+    pubsub::wait_for_publisher(&feeder, &tf_sub, &tf_topic, WAIT)
         .await
         .unwrap();
 
@@ -260,21 +266,48 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
         "published without subscribers"
     );
 
-    // slam/pose: the last one is at the last stamp and on the true pose (noise-free input).
+    // slam/pose: one per odometry stamp, in order (a scan's correction replaces its
+    // prediction rather than following it at the same stamp, which tf2 would drop); the last
+    // one is at the last stamp and on the true pose (noise-free input).
     let end = poses[steps];
+    let every_stamp: Vec<Time> = (0..=steps as i64)
+        .map(|k| Time::from_nanos(k * DT_NS))
+        .collect();
     {
         let stream = pose_sub.async_stream();
         futures::pin_mut!(stream);
+        let mut stamps = Vec::new();
         let mut last = next(&mut stream).await;
+        stamps.push(last.header.stamp);
         while last.header.stamp != Time::from_nanos(last_ns) {
             last = next(&mut stream).await;
+            stamps.push(last.header.stamp);
         }
+        assert_eq!(stamps, every_stamp, "slam/pose stamps");
         assert_eq!(last.header.frame_id, "map");
         let p = &last.pose.pose;
         assert!((p.position.x - end[0]).abs() < 1e-6, "{p:?} vs {end:?}");
         assert!((p.position.y - end[1]).abs() < 1e-6, "{p:?} vs {end:?}");
         assert!(wrap_angle(p.orientation.yaw() - end[2]).abs() < 1e-6);
         assert!(last.pose.covariance[35] > 0.0);
+    }
+
+    // map → odom: the same once-per-stamp sequence.
+    {
+        let stream = tf_sub.async_stream();
+        futures::pin_mut!(stream);
+        let mut stamps = Vec::new();
+        while stamps.last() != Some(&Time::from_nanos(last_ns)) {
+            let tf = next(&mut stream).await;
+            for t in &tf.transforms {
+                assert_eq!(
+                    (t.header.frame_id.as_str(), t.child_frame_id.as_str()),
+                    ("map", "odom")
+                );
+                stamps.push(t.header.stamp);
+            }
+        }
+        assert_eq!(stamps, every_stamp, "map → odom stamps");
     }
 
     // Late subscribers get the latched map and state (transient local).
@@ -332,7 +365,7 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
     assert!(summary.clean_shutdown);
     assert_eq!(summary.filter.landmark_count(), 3);
     assert_eq!(summary.pending_at_shutdown, 0);
-    drop((odom_pub, det_pub, pose_sub, state_sub, markers_sub));
+    drop((odom_pub, det_pub, pose_sub, tf_sub, state_sub, markers_sub));
     msgs::runtime::shutdown::close_node(feeder, feeder_spin, Duration::from_secs(5)).await;
 }
 
@@ -384,9 +417,14 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
         &qos::sensor_reliable(100),
     )
     .unwrap();
+    let (tf_sub, tf_topic) =
+        pubsub::create_subscription::<TFMessage>(&mut feeder, &args, "/tf", &qos::tf()).unwrap();
     wait_subscriber(&feeder, &odom_pub, &odom_topic).await;
     wait_subscriber(&feeder, &det_pub, &det_topic).await;
     pubsub::wait_for_publisher(&feeder, &pose_sub, &pose_topic, WAIT)
+        .await
+        .unwrap();
+    pubsub::wait_for_publisher(&feeder, &tf_sub, &tf_topic, WAIT)
         .await
         .unwrap();
 

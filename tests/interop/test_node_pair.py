@@ -528,11 +528,9 @@ def test_slam_pose_covariance_layout(run):
     assert all(b >= a for a, b in zip(stamps, stamps[1:])), "slam/pose stamps went backwards"
 
 
-@known_issue("at every scan stamp slam_node publishes slam/pose and /tf map → odom twice with "
-             "the same stamp (after the prediction, then after the update): tf2 listeners "
-             "(RViz, tf2_ros.Buffer) log TF_REPEATED_DATA and drop the second, corrected "
-             "transform; pose consumers get two different estimates for one time")
 def test_one_estimate_per_stamp(run):
+    """Each stamp goes out once, carrying the scan's correction: tf2 listeners (RViz,
+    tf2_ros.Buffer) drop a transform at a stamp they already hold (TF_REPEATED_DATA)."""
     poses = [stamp_ns(m.header.stamp) for m in run.msgs(f"{NS}/slam/pose")]
     mo = [stamp_ns(ts.header.stamp) for m in run.msgs("/tf") for ts in m.transforms
           if (ts.header.frame_id, ts.child_frame_id) == ("map", "odom")]

@@ -30,6 +30,10 @@ fn fmt_stamp(ns: i64) -> String {
     )
 }
 
+/// How long a prediction-only pose change waits for a detection at the same stamp before
+/// it is published anyway (s). Checked on the node's 50 ms tick.
+pub const POSE_SETTLE_S: f64 = 0.02;
+
 /// Filter, ordering queue, counters and output state.
 pub(crate) struct Core {
     pub settings: SlamNodeSettings,
@@ -45,6 +49,12 @@ pub(crate) struct Core {
     hypotheses_shown: bool,
     /// The estimate changed since the last pose publication.
     pub pose_dirty: bool,
+    /// Estimate stamp (ns) at which the last scan was applied.
+    scan_at_ns: Option<i64>,
+    /// Stamp (ns) of the last `slam/pose` and map → odom published.
+    last_pose_ns: Option<i64>,
+    /// When (monotonic s) the unpublished pose change was first seen.
+    pose_pending_since_s: Option<f64>,
     /// The path changed since its last publication.
     pub path_dirty: bool,
     /// The map changed since the last `slam/landmarks` publication.
@@ -87,6 +97,9 @@ impl Core {
             marker_count: 0,
             hypotheses_shown: false,
             pose_dirty: false,
+            scan_at_ns: None,
+            last_pose_ns: None,
+            pose_pending_since_s: None,
             path_dirty: false,
             markers_dirty: false,
             state_dirty: false,
@@ -262,6 +275,7 @@ impl Core {
                                 }
                             }
                             self.pose_dirty = true;
+                            self.scan_at_ns = Some(self.estimate_stamp(Time::ZERO).to_nanos());
                             self.markers_dirty = true;
                             self.state_dirty = true;
                             if let Some(tx) = &self.events {
@@ -296,12 +310,48 @@ impl Core {
         }
     }
 
+    /// Whether `slam/pose` and map → odom are due now for the estimate at `stamp`.
+    ///
+    /// Each stamp goes out once, with the final estimate at it: tf2 listeners drop a
+    /// transform whose stamp they already hold (`TF_REPEATED_DATA`), so publishing the
+    /// prediction and then the correction at one stamp would lose the correction. A change
+    /// is due when a scan was applied at `stamp` (its correction is in), when `force`, or once
+    /// it has waited [`POSE_SETTLE_S`] (a prediction-only step; the next odometry also
+    /// flushes it, see [`Core::pose_superseded_by`]). A change at a stamp already published
+    /// (a late detection) goes out with the next stamp.
+    pub fn pose_due(&mut self, stamp: Time, now_s: f64, force: bool) -> bool {
+        if !self.pose_dirty {
+            return false;
+        }
+        if self
+            .last_pose_ns
+            .is_some_and(|last| stamp.to_nanos() <= last)
+        {
+            return false;
+        }
+        let since = *self.pose_pending_since_s.get_or_insert(now_s);
+        force || self.scan_at_ns == Some(stamp.to_nanos()) || now_s - since >= POSE_SETTLE_S
+    }
+
+    /// An odometry message stamped `stamp_ns` is about to be applied: the pending pose at
+    /// the current stamp is final (no detection can join it any more without being late)
+    /// and must go out before the estimate moves on.
+    pub fn pose_superseded_by(&self, stamp_ns: i64) -> bool {
+        self.pose_dirty
+            && self
+                .queue
+                .last_odometry()
+                .is_some_and(|o| o.stamp_ns < stamp_ns)
+    }
+
     /// `slam/pose`, and appends it to the path.
     pub fn pose_output(&mut self, stamp: Time) -> PoseWithCovarianceStamped {
         let frame = &self.settings.node.map_frame;
         self.path.push(stamp, frame, self.filter.pose());
         self.path_dirty = true;
         self.pose_dirty = false;
+        self.pose_pending_since_s = None;
+        self.last_pose_ns = Some(stamp.to_nanos());
         convert::pose_msg(&self.filter, stamp, frame)
     }
 
@@ -484,5 +534,49 @@ mod tests {
         assert_eq!(markers.markers[0].points.len(), 1);
         assert_eq!(c.path_output().poses.len(), 1);
         assert!(!c.pose_dirty && !c.markers_dirty && !c.state_dirty && !c.path_dirty);
+    }
+
+    #[test]
+    fn one_pose_per_stamp_carrying_the_correction() {
+        let mut c = Core::new(settings(), None).unwrap();
+        c.on_odometry(&odom(0.0, 0.0));
+        c.on_odometry(&odom(1.0, 1.0));
+        let t1 = c.estimate_stamp(Time::ZERO);
+        // Prediction only: a detection at the same stamp may still come.
+        assert!(!c.pose_due(t1, 10.0, false));
+        assert!(!c.pose_due(t1, 10.0 + POSE_SETTLE_S / 2.0, false));
+        c.on_detections(&dets(1.0, vec![(2.0, 0.1, 1), (2.5, -0.3, 2)]), 10.01);
+        // The scan is in: due at once.
+        assert!(c.pose_due(t1, 10.011, false));
+        c.pose_output(t1);
+        c.on_odometry(&odom(2.0, 2.0));
+        let t2 = c.estimate_stamp(Time::ZERO);
+        assert!(!c.pose_due(t2, 11.0, false));
+        let predicted = c.filter.pose();
+        c.on_detections(&dets(2.0, vec![(1.1, 0.2, 1), (1.4, -0.6, 2)]), 11.001);
+        assert_ne!(
+            c.filter.pose(),
+            predicted,
+            "the re-observation corrects the pose"
+        );
+        assert!(c.pose_due(t2, 11.002, false));
+        let pose = c.pose_output(t2);
+        assert_eq!(pose.pose.pose.position.x, c.filter.pose()[0]);
+        // A second detection message at the published stamp corrects the estimate again,
+        // but the stamp is never published twice, not even when forced ...
+        let corrected = c.filter.pose();
+        c.on_detections(&dets(2.0, vec![(1.05, 0.21, 1)]), 11.01);
+        assert_ne!(c.filter.pose(), corrected);
+        assert!(c.pose_dirty);
+        assert!(!c.pose_due(t2, 12.0, true));
+        // ... it goes out with the next odometry's stamp.
+        assert!(c.pose_superseded_by(3_000_000_000));
+        assert!(!c.pose_superseded_by(2_000_000_000));
+        c.on_odometry(&odom(3.0, 3.0));
+        let t3 = c.estimate_stamp(Time::ZERO);
+        assert!(!c.pose_due(t3, 13.0, false));
+        assert!(c.pose_due(t3, 13.0 + 2.0 * POSE_SETTLE_S, false));
+        assert_eq!(c.pose_output(t3).header.stamp, t3);
+        assert!(!c.pose_due(t3, 14.0, true));
     }
 }

@@ -15,7 +15,7 @@
 //! | `odom` | `nav_msgs/msg/Odometry` | in | reliable, volatile, keep last `odom_qos_depth` (1000) |
 //! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | reliable, volatile, keep last `detections_qos_depth` (100) |
 //! | `/clock` | `rosgraph_msgs/msg/Clock` | in, only with `use_sim_time` | best effort, keep last 1 |
-//! | `slam/pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | out, after every input that changed the estimate | reliable, volatile, keep last 1000 |
+//! | `slam/pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | out, once per odometry stamp with the final estimate at it (see `Core::pose_due`) | reliable, volatile, keep last 1000 |
 //! | `slam/path` | `nav_msgs/msg/Path` | out, ≤ `path_publish_rate_hz` | reliable, volatile, keep last 10 |
 //! | `slam/landmarks` | `visualization_msgs/msg/MarkerArray` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
 //! | `slam/state` | `ekf_slam_msgs/msg/SlamState` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
@@ -78,6 +78,7 @@ use serde::Serialize;
 use serde_yaml_ng::Value;
 use tokio::sync::{mpsc, watch};
 
+use msgs::builtin_interfaces::Time;
 use msgs::ekf_slam_msgs::SlamState;
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
@@ -374,22 +375,35 @@ impl Shell<'_> {
         self.node.subscription_count(topic) > 0
     }
 
+    /// Publishes the pending pose (and map → odom) before the estimate moves to a later
+    /// stamp.
+    fn publish_pose_now(&mut self) {
+        let stamp = self.core.estimate_stamp(self.clock.now());
+        if self.core.pose_due(stamp, self.now_s(), true) {
+            self.publish_pose(stamp);
+        }
+    }
+
+    fn publish_pose(&mut self, stamp: Time) {
+        let pose = self.core.pose_output(stamp);
+        if let Err(e) = self.out.pose.publish(pose) {
+            self.publish_failed(topics::POSE, e);
+        }
+        if self.core.settings.node.publish_tf {
+            if let Some(tf) = self.core.tf_output() {
+                if let Err(e) = self.out.tf.publish(tf) {
+                    self.publish_failed(topics::TF, e);
+                }
+            }
+        }
+    }
+
     /// Publishes what is due; `force` ignores the throttles (shutdown).
     fn publish(&mut self, force: bool) {
         let now = Instant::now();
         let stamp = self.core.estimate_stamp(self.clock.now());
-        if self.core.pose_dirty {
-            let pose = self.core.pose_output(stamp);
-            if let Err(e) = self.out.pose.publish(pose) {
-                self.publish_failed(topics::POSE, e);
-            }
-            if self.core.settings.node.publish_tf {
-                if let Some(tf) = self.core.tf_output() {
-                    if let Err(e) = self.out.tf.publish(tf) {
-                        self.publish_failed(topics::TF, e);
-                    }
-                }
-            }
+        if self.core.pose_due(stamp, self.now_s(), force) {
+            self.publish_pose(stamp);
         }
         if self.core.path_dirty
             && self.wanted(&self.topics.path)
@@ -614,7 +628,12 @@ pub async fn run_slam_node(
                 _ = &mut shutdown => break,
                 Some(r) = odom_stream.next() => {
                     match r {
-                        Ok((msg, _)) => shell.core.on_odometry(&msg),
+                        Ok((msg, _)) => {
+                            if shell.core.pose_superseded_by(convert::stamp_ns(&msg.header.stamp)) {
+                                shell.publish_pose_now();
+                            }
+                            shell.core.on_odometry(&msg)
+                        }
                         Err(e) => shell.core.on_undecodable(&topics.odom, format!("{e:?}")),
                     }
                     shell.after_input();
