@@ -45,16 +45,28 @@ pub const WRONG_IDS: &str = "q5_long_loop_dense_wrong_ids";
 /// A landmark re-detected after this long unseen marks the loop closure (s): a landmark
 /// stays in range for at most ≈ 20 s of the 172 s loop.
 pub const REVISIT_S: f64 = 60.0;
-/// The seed of the case where nearest neighbour and JCBB differ at loop closure (with
-/// `M_DIST_TH = new_landmark_threshold = 9`; found in a 20-seed search, see the report).
-pub const DIFFERING_SEED: u64 = 3;
-
-/// The scenario of the differing case: the handout's gate, "create new" = associate.
-pub fn differing_case(scenario: &Scenario) -> Scenario {
+/// `scenario` without the loop-closure support rule (`loop_closure_min_support = 1`: a
+/// single pairing may close the loop): the ablation of the report.
+pub fn without_loop_closure_support(scenario: &Scenario) -> Scenario {
     let mut s = scenario.clone();
-    s.filter.mahalanobis_threshold = 9.0;
-    s.filter.new_landmark_threshold = None;
+    s.filter.loop_closure_min_support = 1;
     s
+}
+
+/// The seed where nearest neighbour's loop-closure mistakes exceed JCBB's the most (ties:
+/// the lowest seed), as (NN run, JCBB run); `None` when they never do.
+pub fn most_differing<'a>(
+    nn: &'a [AssocRun],
+    jcbb: &'a [AssocRun],
+) -> Option<(&'a AssocRun, &'a AssocRun)> {
+    nn.iter()
+        .zip(jcbb)
+        .filter(|(a, b)| a.loop_closure.real_wrong > b.loop_closure.real_wrong)
+        .max_by(|(a, b), (c, d)| {
+            (a.loop_closure.real_wrong - b.loop_closure.real_wrong)
+                .cmp(&(c.loop_closure.real_wrong - d.loop_closure.real_wrong))
+                .then(c.seed.cmp(&a.seed))
+        })
 }
 
 /// Tolerance on the final map: every truth landmark matched and at most this many spurious
@@ -350,6 +362,8 @@ pub struct Aggregate {
     pub landmarks_missed: f64,
     /// Mean time-RMS position error (m).
     pub position_rmse_m: f64,
+    /// Mean over runs of the run's average pose NEES (3 dof; 3 when consistent).
+    pub mean_pose_nees: f64,
     /// Mean final map RMS (m).
     pub map_rms_m: f64,
     /// Runs whose final map is within tolerance (all truth landmarks matched, at most
@@ -393,6 +407,7 @@ pub fn aggregate(runs: &[AssocRun]) -> Aggregate {
             (r.landmarks_total - r.summary.final_landmarks_initialized) as f64
         }),
         position_rmse_m: mean(&|r| r.summary.position_rmse_m),
+        mean_pose_nees: mean(&|r| r.summary.mean_pose_nees.unwrap_or(f64::NAN)),
         map_rms_m: mean(&|r| r.summary.final_map_rms_m.unwrap_or(f64::NAN)),
         map_within_tolerance: runs.iter().filter(|r| map_within_tolerance(r)).count(),
         truncated_runs: runs
@@ -660,7 +675,7 @@ fn f3(v: f64) -> String {
 
 fn agg_row(label: &str, a: &Aggregate) -> String {
     format!(
-        "| {label} | {} | {}/{} | {} | {} | {} | {:.1} | {} / {} | {:.1} [{}, {}] | {}/{} | {:.1} | {:.1} | {} | {} |\n",
+        "| {label} | {} | {}/{} | {} | {} | {} | {:.1} | {} / {} | {:.1} [{}, {}] | {}/{} | {:.1} | {:.1} | {} | {:.2} | {} |\n",
         a.lc_real_wrong,
         a.lc_runs_with_real_wrong,
         a.runs,
@@ -678,11 +693,12 @@ fn agg_row(label: &str, a: &Aggregate) -> String {
         a.spurious,
         a.landmarks_missed,
         f3(a.position_rmse_m),
+        a.mean_pose_nees,
         a.max_nodes,
     )
 }
 
-const AGG_HEADER: &str = "| configuration | LC real→wrong | runs with LC real→wrong | real→wrong | clutter fused | real→clutter-born | wrong (evaluator, mean) | precision / recall | confirmed map mean [min, max] | maps within tolerance | spurious | landmarks missed | position RMSE m | max JCBB nodes/scan |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+const AGG_HEADER: &str = "| configuration | LC real→wrong | runs with LC real→wrong | real→wrong | clutter fused | real→clutter-born | wrong (evaluator, mean) | precision / recall | confirmed map mean [min, max] | maps within tolerance | spurious | landmarks missed | position RMSE m | mean pose NEES | max JCBB nodes/scan |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
 
 /// Everything the report is written from.
 pub struct Results {
@@ -696,11 +712,9 @@ pub struct Results {
     pub jcbb: Vec<AssocRun>,
     /// Sweep: per `M_DIST_TH` of [`SWEEP`], NN then JCBB aggregates.
     pub sweep: Vec<(f64, Aggregate, Aggregate)>,
-    /// The configuration where the two differ: [`DIFFERING_SEED`] with
-    /// `M_DIST_TH = new_landmark_threshold = 9` (NN, JCBB).
-    pub differing: (AssocRun, AssocRun),
-    /// The differing case's configuration over all the seeds (NN, JCBB).
-    pub differing_seeds: (Aggregate, Aggregate),
+    /// Both configurations without the loop-closure support rule, over the same seeds
+    /// (NN, JCBB).
+    pub without_support: (Aggregate, Aggregate),
     /// The wrong-ID experiment.
     pub wrong_ids: WrongIds,
     /// Its scenario.
@@ -718,8 +732,8 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
     let mut scenarios = vec![
         nn_s.clone(),
         jcbb_s.clone(),
-        differing_case(&nn_s),
-        differing_case(&jcbb_s),
+        without_loop_closure_support(&nn_s),
+        without_loop_closure_support(&jcbb_s),
     ];
     for m in SWEEP {
         scenarios.push(with_threshold(&nn_s, m));
@@ -728,8 +742,8 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
     let mut runs = run_seeds(&scenarios, args.seeds, threads)?.into_iter();
     let nn = runs.next().expect("nn");
     let jcbb = runs.next().expect("jcbb");
-    let differing_nn = runs.next().expect("differing nn");
-    let differing_jcbb = runs.next().expect("differing jcbb");
+    let unsupported_nn = runs.next().expect("without support, nn");
+    let unsupported_jcbb = runs.next().expect("without support, jcbb");
     let sweep = SWEEP
         .iter()
         .map(|&m| {
@@ -740,19 +754,14 @@ pub fn collect(args: &AssociationArgs) -> Result<Results, ReportError> {
         .collect();
     let w = Scenario::load_arg(WRONG_IDS)?;
     let wrong = wrong_ids(&w, args.runs.max(1), threads)?;
-    let differing = (
-        run_one(&differing_case(&nn_s), DIFFERING_SEED)?,
-        run_one(&differing_case(&jcbb_s), DIFFERING_SEED)?,
-    );
-    let differing_seeds = (aggregate(&differing_nn), aggregate(&differing_jcbb));
+    let without_support = (aggregate(&unsupported_nn), aggregate(&unsupported_jcbb));
     Ok(Results {
         seeds: args.seeds,
         nn_scenario: nn_s,
         nn,
         jcbb,
         sweep,
-        differing,
-        differing_seeds,
+        without_support,
         wrong_ids: wrong,
         wrong_ids_scenario: w,
     })
@@ -829,18 +838,16 @@ pub fn write(r: &Results, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
             None,
         )?,
     )?;
-    let (dn, dj) = &r.differing;
-    put(
-        "q5_timeline.svg",
-        &timeline_svg(
-            dn,
-            dj,
-            &format!(
-                "Position error, seed {} with M_DIST_TH = new_landmark_threshold = 9",
-                dn.seed
-            ),
-        )?,
-    )?;
+    if let Some((dn, dj)) = most_differing(&r.nn, &r.jcbb) {
+        put(
+            "q5_timeline.svg",
+            &timeline_svg(
+                dn,
+                dj,
+                &format!("Position error, seed {} (shipped configuration)", dn.seed),
+            )?,
+        )?;
+    }
     let md = markdown(r);
     let p = out.join("association.md");
     write_text(&p, &md)?;
@@ -867,7 +874,9 @@ pub fn markdown(r: &Results) -> String {
          Poisson with mean 1 per scan, detection probability 0.9. Filter: course noise \
          (2·Q_Sim, 2·Py_Sim), `M_DIST_TH = {}`, `new_landmark_threshold = {}` (a detection \
          between the two gates creates nothing), tentative landmarks confirmed after {} \
-         sightings within {} scans, JCBB bounded at {} nodes per scan. Seeds {}..{} \
+         sightings within {} scans, JCBB bounded at {} nodes per scan, and loop closures \
+         fused only with the support of {} pairings (`loop_closure_min_support`; a \
+         loop-closure pairing has `√(det S / det R) ≥ {}`, see below). Seeds {}..{} \
          ({} runs per configuration). The *loop-closure window* starts at the first \
          re-detection of a landmark unseen for ≥ {REVISIT_S} s (here when the robot comes \
          back along the last side, t ≈ 150 s) and runs to the end.\n\n",
@@ -877,6 +886,8 @@ pub fn markdown(r: &Results) -> String {
         f.confirm_count,
         f.confirm_window_scans.unwrap_or(f.confirm_count),
         f.jcbb_max_nodes,
+        f.loop_closure_min_support,
+        f.loop_closure_innovation_ratio,
         r.nn_scenario.seed,
         r.nn_scenario.seed + r.seeds as u64 - 1,
         r.seeds,
@@ -899,15 +910,13 @@ pub fn markdown(r: &Results) -> String {
     s.push('\n');
     let both_zero = nn.lc_real_wrong == 0 && jc.lc_real_wrong == 0;
     let verdict = if both_zero {
-        "Neither method fused a real detection into the wrong landmark at loop closure: on this \
-         loop the accumulated error when the start is re-observed is a fraction of the 4 m \
-         landmark spacing, so every individual gate holds a single landmark and JCBB's \
-         joint test has nothing to overrule."
-            .to_string()
+        "Neither method fused a real detection into the wrong landmark at loop closure.".to_string()
     } else if jc.lc_real_wrong < nn.lc_real_wrong {
         format!(
             "At loop closure JCBB fused {} real detections into a wrong landmark ({} of {} \
-             runs affected), nearest neighbour {} ({} runs).",
+             runs affected), nearest neighbour {} ({} runs): where nearest neighbour's \
+             supporting pairings were individually compatible but not jointly, JCBB's were \
+             jointly compatible.",
             jc.lc_real_wrong,
             jc.lc_runs_with_real_wrong,
             jc.runs,
@@ -944,35 +953,7 @@ pub fn markdown(r: &Results) -> String {
             b.confirmed_map
         ));
     }
-    let (dn, dj) = &r.differing;
-    s.push_str(&format!(
-        "\n### Where they differ\n\nThe two associators take different decisions only \
-         when a detection has several landmarks in its gate, which on this loop needs a \
-         landmark with a close duplicate. One such case (found by running 20 seeds with the \
-         handout's gate M_DIST_TH = 9 and `new_landmark_threshold` = M_DIST_TH, so that \
-         ambiguous detections may still create landmarks; the case is `DIFFERING_SEED`): \
-         seed {}. At t ≈ 88 s a landmark \
-         and its duplicate are both in the gate of two detections; greedy nearest \
-         neighbour takes the individually closest pair, JCBB the jointly most compatible \
-         assignment, and the two filters part. At loop closure nearest neighbour fuses {} \
-         real detections into wrong landmarks and ends {:.2} m off with {} confirmed \
-         landmarks; JCBB fuses {} and ends {:.2} m off with {}. Over the {} seeds of that \
-         configuration nearest neighbour erred at loop closure in {} runs ({} detections), \
-         JCBB in {} ({}); the other failures are shared.\n\n\
-         ![position error](figures/q5_timeline.svg)\n\n",
-        dn.seed,
-        dn.loop_closure.real_wrong,
-        dn.summary.final_position_error_m,
-        dn.confirmed_map,
-        dj.loop_closure.real_wrong,
-        dj.summary.final_position_error_m,
-        dj.confirmed_map,
-        r.differing_seeds.0.runs,
-        r.differing_seeds.0.lc_runs_with_real_wrong,
-        r.differing_seeds.0.lc_real_wrong,
-        r.differing_seeds.1.lc_runs_with_real_wrong,
-        r.differing_seeds.1.lc_real_wrong,
-    ));
+    s.push_str(&loop_closure_section(r, &nn, &jc));
     s.push_str("## Sweep of M_DIST_TH\n\n");
     s.push_str(
         "Both scenarios with `mahalanobis_threshold` set to each value (the new-landmark \
@@ -1006,6 +987,70 @@ at every map size; what grows with the map is its O(n) per-scan synchronisation 
 compares per landmark) and the square of cells a query visits, which is sized by the largest \
 landmark σ in the map. Record the criterion figures beside the filter's \
 (`cargo bench -p slam_node --no-default-features --bench filter`).\n";
+
+/// Why a loop closure needs support, and the ablation without it.
+fn loop_closure_section(r: &Results, nn: &Aggregate, jc: &Aggregate) -> String {
+    let (un, uj) = &r.without_support;
+    let f = &r.nn_scenario.filter;
+    let mut s = format!(
+        "\n### Loop closures need joint support\n\n\
+         At a loop closure the robot re-observes landmarks it mapped long ago, whose position \
+         relative to it has grown uncertain: their innovation covariance `S` is many times \
+         the sensor noise `R`, so their gates are wide and one fused pairing moves the \
+         estimate by metres. A clutter detection (or a not-yet-mapped landmark) inside one \
+         such gate passes the individual test, and JCBB's joint test too: the scan's other \
+         pairings are recent landmarks that move with the robot and say nothing about the \
+         old one. Hence the rule: a pairing with `√(det S / det R) ≥ {}` counts as a \
+         loop-closure pairing, and a scan's loop-closure pairings are fused only if at least \
+         {} of them were associated together; otherwise they are rejected \
+         (`unsupported_loop_closure`) and create nothing. With JCBB the supporting pairings \
+         are jointly compatible, which is geometric verification of the closure (as place \
+         recognition checks a minimum number of inliers); nearest neighbour's are only \
+         individually compatible.\n\n\
+         The same {} seeds without the rule (`loop_closure_min_support: 1`):\n\n",
+        f.loop_closure_innovation_ratio, f.loop_closure_min_support, r.seeds,
+    );
+    s.push_str(AGG_HEADER);
+    s.push_str(&agg_row("nearest neighbour, no support rule", un));
+    s.push_str(&agg_row("JCBB, no support rule", uj));
+    s.push_str(&agg_row("nearest neighbour (shipped)", nn));
+    s.push_str(&agg_row("JCBB (shipped)", jc));
+    s.push_str(&format!(
+        "\nNearest neighbour / JCBB at loop closure: without the rule {} / {} real \
+         detections into wrong landmarks in {} / {} runs, average pose NEES {:.2} / {:.2}; \
+         with it {} / {} in {} / {} runs, NEES {:.2} / {:.2} (3 when consistent). The rule \
+         pays off with JCBB's joint verification; with nearest neighbour three individually \
+         compatible pairings can still be a wrong closure (see the per-seed table).\n\n",
+        un.lc_real_wrong,
+        uj.lc_real_wrong,
+        un.lc_runs_with_real_wrong,
+        uj.lc_runs_with_real_wrong,
+        un.mean_pose_nees,
+        uj.mean_pose_nees,
+        nn.lc_real_wrong,
+        jc.lc_real_wrong,
+        nn.lc_runs_with_real_wrong,
+        jc.lc_runs_with_real_wrong,
+        nn.mean_pose_nees,
+        jc.mean_pose_nees,
+    ));
+    if let Some((a, b)) = most_differing(&r.nn, &r.jcbb) {
+        s.push_str(&format!(
+            "Seed {} is the run where the two differ most: at loop closure nearest neighbour \
+             fuses {} real detections into wrong landmarks and ends {:.2} m off with {} \
+             confirmed landmarks; JCBB fuses {} and ends {:.2} m off with {}.\n\n\
+             ![position error](figures/q5_timeline.svg)\n\n",
+            a.seed,
+            a.loop_closure.real_wrong,
+            a.summary.final_position_error_m,
+            a.confirmed_map,
+            b.loop_closure.real_wrong,
+            b.summary.final_position_error_m,
+            b.confirmed_map,
+        ));
+    }
+    s
+}
 
 fn sweep_answer(r: &Results) -> String {
     let best = |nn: bool| {

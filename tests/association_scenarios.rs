@@ -5,7 +5,7 @@
 
 use ekf_slam::association_report::{
     aggregate, map_within_tolerance, mean_map_rms, nees_in_band, run_one, run_seeds,
-    MAP_SPURIOUS_TOLERANCE,
+    with_threshold, MAP_SPURIOUS_TOLERANCE,
 };
 use ekf_slam::monte_carlo;
 use ekf_slam::scenario::Scenario;
@@ -16,29 +16,37 @@ fn load(name: &str) -> Scenario {
     Scenario::load_arg(name).unwrap()
 }
 
-/// On the shipped configuration (M_DIST_TH = 6, create-new gate 25, tentative 3-in-5):
-/// JCBB makes no more loop-closure mistakes than nearest neighbour on any seed, none on
-/// the scenario's own seed, and its map holds the true number of landmarks within the
-/// stated tolerance (every landmark, at most `MAP_SPURIOUS_TOLERANCE` confirmed clutter).
+/// On the shipped configuration (M_DIST_TH = 6, create-new gate 25, tentative 3-in-5,
+/// loop closures supported by 3 pairings): JCBB makes no loop-closure mistake on any seed,
+/// never more than nearest neighbour, and its map holds the true number of landmarks
+/// within the stated tolerance (every landmark, at most `MAP_SPURIOUS_TOLERANCE`
+/// confirmed clutter).
 #[test]
 fn loop_closure_with_clutter_and_missed_detections() {
     let nn = load("q5_long_loop_dense_nn");
     let jc = load("q5_long_loop_dense_jcbb");
+    assert_eq!(jc.filter.loop_closure_min_support, 3);
     let runs = run_seeds(&[nn, jc.clone()], SEEDS, 2).unwrap();
     let (a, b) = (aggregate(&runs[0]), aggregate(&runs[1]));
     for (x, y) in runs[0].iter().zip(&runs[1]) {
+        assert_eq!(
+            y.loop_closure.real_wrong, 0,
+            "seed {}: JCBB wrong at loop closure: {:?}",
+            y.seed, y.loop_closure
+        );
         assert!(
             y.loop_closure.real_wrong <= x.loop_closure.real_wrong,
-            "seed {}: JCBB {} vs NN {} wrong at loop closure",
-            x.seed,
-            y.loop_closure.real_wrong,
-            x.loop_closure.real_wrong
+            "seed {}",
+            x.seed
         );
         assert!(x.loop_closure_s.is_some(), "the run closes the loop");
     }
+    // The rule was exercised: single-pairing closures were refused.
+    assert!(runs[1]
+        .iter()
+        .any(|r| r.stats.loop_closure_unsupported_rejections > 0));
     let own = &runs[1][0];
     assert_eq!(own.seed, jc.seed);
-    assert_eq!(own.loop_closure.real_wrong, 0, "{:?}", own.loop_closure);
     assert!(
         map_within_tolerance(own),
         "JCBB map: {} confirmed, {} of {} matched, {} spurious (tolerance {})",
@@ -56,28 +64,37 @@ fn loop_closure_with_clutter_and_missed_detections() {
     assert!(a.clutter_fused < 60 * SEEDS && b.clutter_fused < 60 * SEEDS);
 }
 
-/// A loop closure where nearest neighbour goes wrong and JCBB does not: seed 3 with the
-/// handout's M_DIST_TH = 9 and the create-new gate equal to it. A landmark and a close duplicate take
-/// turns; greedy NN pairs a detection with the one JCBB's joint test rejects, and at the
-/// loop closure NN fuses real detections into the wrong landmarks.
+/// Loop closures where nearest neighbour goes wrong and JCBB does not, in the 20-seed
+/// report (docs/association.md): seed 15 with the shipped gate, seeds 15 and 16 with the
+/// handout's M_DIST_TH = 9. Nearest neighbour's three supporting pairings are individually
+/// compatible but can form a wrong closure; JCBB's must be jointly compatible.
 #[test]
 fn jcbb_avoids_a_loop_closure_error_that_nearest_neighbour_makes() {
-    let mut nn = load("q5_long_loop_dense_nn");
-    let mut jc = load("q5_long_loop_dense_jcbb");
-    for s in [&mut nn, &mut jc] {
-        s.filter.mahalanobis_threshold = 9.0;
-        s.filter.new_landmark_threshold = None;
+    let nn = load("q5_long_loop_dense_nn");
+    let jc = load("q5_long_loop_dense_jcbb");
+    for (m, seed) in [(6.0, 15), (9.0, 15), (9.0, 16)] {
+        let a = run_one(&with_threshold(&nn, m), seed).unwrap();
+        let b = run_one(&with_threshold(&jc, m), seed).unwrap();
+        assert!(
+            a.loop_closure.real_wrong > 0,
+            "M = {m}, seed {seed}: NN {:?}, position error {}",
+            a.loop_closure,
+            a.summary.final_position_error_m
+        );
+        assert_eq!(
+            b.loop_closure.real_wrong, 0,
+            "M = {m}, seed {seed}: JCBB {:?}",
+            b.loop_closure
+        );
+        if seed == 15 {
+            // NN's wrong closure costs it the map (50–52 confirmed) and ends it 4–5 m off;
+            // JCBB ends within 0.7 m with the map in tolerance. (Seed 16 has drifted before
+            // the closure with either associator: both end ≈ 2.6 m off.)
+            assert!(b.summary.final_position_error_m < a.summary.final_position_error_m);
+            assert!(map_within_tolerance(&b), "JCBB map {}", b.confirmed_map);
+            assert!(!map_within_tolerance(&a), "NN map {}", a.confirmed_map);
+        }
     }
-    let a = run_one(&nn, 3).unwrap();
-    let b = run_one(&jc, 3).unwrap();
-    assert!(
-        a.loop_closure.real_wrong > 0,
-        "NN: {:?}, position error {}",
-        a.loop_closure,
-        a.summary.final_position_error_m
-    );
-    assert_eq!(b.loop_closure.real_wrong, 0, "JCBB: {:?}", b.loop_closure);
-    assert!(b.summary.final_position_error_m < a.summary.final_position_error_m);
 }
 
 /// Known IDs, 5 % wrong IDs: the gate keeps the 30-run average NEES inside the 95 % band

@@ -6,7 +6,10 @@ description: >-
   probability of 0.9. Gates M_DIST_TH = 6 (associate; ≈ χ²₂ at 95 %, the best gate of the
   sweep in docs/association.md — the handout's 9 lets more clutter in) and 25 (create new:
   a detection between the two creates nothing); a new landmark is tentative until seen 3
-  times within 5 scans. The q5_long_loop_dense_nn / _jcbb pair differs only in `association`.
+  times within 5 scans; a loop closure (pairings whose innovation covariance is ≥ 4× the
+  sensor noise in area) is fused only when 3 such pairings are associated together, which
+  with JCBB makes them jointly compatible (docs/association.md). The
+  q5_long_loop_dense_nn / _jcbb pair differs only in `association`.
 seed: 1
 simulation:
   landmarks:   # every 4 m of arc length, alternately 4 m left (inside) / right (outside) of the path
@@ -88,4 +91,6 @@ filter:   # course defaults: Q = 2·Q_Sim, Py = 2·Py_Sim (std ×√2)
   new_landmark_threshold: 25.0  # GATE_AUGMENT: create only if d² ≥ 25 to every landmark
   confirm_count: 3              # tentative until seen 3 times …
   confirm_window_scans: 5       # … within 5 scans (0.5 s), else removed
+  loop_closure_min_support: 3   # a loop closure is fused only with 3 supporting pairings …
+  loop_closure_innovation_ratio: 4.0  # … a pairing with √(det S / det R) ≥ 4 closes a loop
   jcbb_max_nodes: 10000        # search-effort bound per scan

@@ -134,6 +134,8 @@ fn filter_sections_are_well_formed() {
             "jcbb_max_nodes",
             "confirm_count",
             "confirm_window_scans",
+            "loop_closure_min_support",
+            "loop_closure_innovation_ratio",
         ];
         for k in f.keys().map(|k| k.as_str().unwrap()) {
             assert!(

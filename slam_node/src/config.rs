@@ -184,6 +184,16 @@ pub struct FilterConfig {
     /// `confirm_count` sightings, or be removed; ≥ `confirm_count`. Default: `confirm_count`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub confirm_window_scans: Option<u32>,
+    /// Unknown IDs: a scan's loop-closure pairings (see `loop_closure_innovation_ratio`)
+    /// are fused only if at least this many are associated together (≥ 1; 1 = off). With
+    /// JCBB they are then jointly compatible: geometric verification of the closure.
+    #[serde(default = "crate::association::default_loop_closure_min_support")]
+    pub loop_closure_min_support: u32,
+    /// A pairing is a loop-closure pairing when `√(det S / det R) ≥` this (≥ 1): its
+    /// innovation ellipse is this many times the sensor-noise ellipse in area, so fusing it
+    /// moves the estimate far (a landmark whose relative uncertainty has grown).
+    #[serde(default = "crate::association::default_loop_closure_innovation_ratio")]
+    pub loop_closure_innovation_ratio: f64,
 }
 
 impl FilterConfig {

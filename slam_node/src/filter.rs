@@ -67,6 +67,9 @@ pub enum RejectReason {
     /// JCBB: individually compatible with some landmark, but not part of the largest
     /// jointly compatible hypothesis.
     NotJointlyCompatible,
+    /// A loop-closure pairing (large innovation covariance) with fewer than
+    /// `loop_closure_min_support` such pairings in its scan.
+    UnsupportedLoopClosure,
 }
 
 impl RejectReason {
@@ -83,6 +86,7 @@ impl RejectReason {
             RejectReason::InnovationGate => "innovation_gate",
             RejectReason::BetweenGates => "between_gates",
             RejectReason::NotJointlyCompatible => "not_jointly_compatible",
+            RejectReason::UnsupportedLoopClosure => "unsupported_loop_closure",
         }
     }
 }

@@ -38,8 +38,39 @@ pub fn default_jcbb_max_nodes() -> u64 {
 /// conservative); this one is of the order of a sensor's gate radius.
 pub const SPATIAL_INDEX_CELL_M: f64 = 4.0;
 
+/// Default `loop_closure_min_support`: 1, any single pairing may close a loop.
+pub fn default_loop_closure_min_support() -> u32 {
+    1
+}
+
+/// Default `loop_closure_innovation_ratio`: 4.
+pub fn default_loop_closure_innovation_ratio() -> f64 {
+    4.0
+}
+
 /// Validates the association and map-management keys, naming the offending one.
 pub fn validate_config(c: &FilterConfig) -> Result<(), String> {
+    if c.loop_closure_min_support == 0 {
+        return Err(
+            "filter.loop_closure_min_support must be ≥ 1 (1 = a single pairing may close a \
+             loop), got 0"
+                .into(),
+        );
+    }
+    if !(c.loop_closure_innovation_ratio.is_finite() && c.loop_closure_innovation_ratio >= 1.0) {
+        return Err(format!(
+            "filter.loop_closure_innovation_ratio must be finite and ≥ 1 (√(det S / det R) \
+             is never below 1), got {}",
+            c.loop_closure_innovation_ratio
+        ));
+    }
+    if c.loop_closure_min_support > 1 && c.association == crate::config::AssociationMode::Known {
+        return Err(format!(
+            "filter.loop_closure_min_support = {} needs unknown-ID association \
+             (nearest_neighbour or jcbb); with known IDs it would be ignored",
+            c.loop_closure_min_support
+        ));
+    }
     if let Some(p) = c.innovation_gate_probability {
         if !(p > 0.0 && p < 1.0) {
             return Err(format!(

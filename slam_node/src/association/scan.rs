@@ -7,7 +7,13 @@
 //!    [`super::spatial_index`] and compute `d²` only for the landmarks it returns (each
 //!    landmark's `h(x̂)`, `H` and `S⁻¹` once per scan);
 //! 3. nearest neighbour or JCBB over the pairs with `d² < γ_a`;
-//! 4. an unpaired detection is a new landmark if `min d² ≥ γ_n`, otherwise it is rejected:
+//! 4. with `loop_closure_min_support = k > 1`, the scan's loop-closure pairings (those with
+//!    `√(det S / det R) ≥ loop_closure_innovation_ratio`: a landmark whose position relative
+//!    to the robot has grown uncertain, so that fusing it moves the estimate far) are kept
+//!    only if at least `k` of them were associated, else dropped
+//!    ([`RejectReason::UnsupportedLoopClosure`]): one clutter point in one wide gate cannot
+//!    close a loop, and with JCBB the `k` supporting pairings are jointly compatible;
+//! 5. an unpaired detection is a new landmark if `min d² ≥ γ_n`, otherwise it is rejected:
 //!    [`RejectReason::Ambiguous`] (NN: its landmark went to a closer detection),
 //!    [`RejectReason::NotJointlyCompatible`] (JCBB left it out),
 //!    [`RejectReason::InnovationGate`] (only the innovation gate kept it from pairing) or
@@ -49,6 +55,8 @@ pub struct AssociationStats {
     pub ambiguous_rejections: u64,
     /// JCBB: detections with compatible landmarks left out of the joint hypothesis.
     pub jcbb_unpaired_rejections: u64,
+    /// Loop-closure pairings dropped for want of `loop_closure_min_support`.
+    pub loop_closure_unsupported_rejections: u64,
     /// JCBB interpretation-tree nodes visited.
     pub jcbb_nodes: u64,
     /// JCBB joint compatibility tests.
@@ -545,6 +553,27 @@ impl EkfSlam {
                 }
             }
         }
+        let mut unsupported = vec![false; n];
+        if self.config.loop_closure_min_support > 1 {
+            let r = measurement_noise(sensor.noise.range_m, sensor.noise.bearing_rad);
+            let ratio2 = self.config.loop_closure_innovation_ratio.powi(2);
+            let pred_of: IntMap<usize, usize> =
+                preds.iter().enumerate().map(|(k, p)| (p.slot, k)).collect();
+            // √(det S / det R) ≥ ratio, squared to stay off the square root.
+            let closing: Vec<usize> = (0..n)
+                .filter(|&i| {
+                    paired[i].is_some_and(|slot| {
+                        preds[pred_of[&slot]].s.determinant() >= ratio2 * r.determinant()
+                    })
+                })
+                .collect();
+            if closing.len() < self.config.loop_closure_min_support as usize {
+                for i in closing {
+                    paired[i] = None;
+                    unsupported[i] = true;
+                }
+            }
+        }
         let jcbb_mode = self.config.association == AssociationMode::Jcbb;
         let st = &mut self.association.stats;
         (0..n)
@@ -554,6 +583,9 @@ impl EkfSlam {
                 }
                 Some(if let Some(slot) = paired[i] {
                     UnknownDecision::Existing(slot)
+                } else if unsupported[i] {
+                    st.loop_closure_unsupported_rejections += 1;
+                    UnknownDecision::Rejected(RejectReason::UnsupportedLoopClosure)
                 } else if min_d2[i] >= gates.new_landmark {
                     UnknownDecision::New
                 } else if lost[i] {

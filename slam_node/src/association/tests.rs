@@ -326,6 +326,69 @@ fn detections_between_the_gates_create_nothing() {
     assert_eq!(f.association_stats().between_gates_rejections, 1);
 }
 
+/// Three landmarks mapped from a known pose, then the robot's pose made very uncertain
+/// (σ ≈ 1 m, 0.5 rad) without moving: every re-observation is a loop-closure pairing
+/// (`√(det S / det R)` in the hundreds).
+fn uncertain_revisit(mode: AssociationMode, min_support: u32) -> (EkfSlam, [[f64; 2]; 3]) {
+    let mut c = config(mode);
+    c.motion_noise_std.v_mps = 1.0;
+    c.motion_noise_std.omega_radps = 0.5;
+    c.observation_noise_std.range_m = 0.2;
+    c.observation_noise_std.bearing_rad = 0.005;
+    c.loop_closure_min_support = min_support;
+    let lms = [[5.0, 0.0], [0.0, 5.0], [-4.0, -3.0]];
+    let mut f = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    let first: Vec<Observation> = lms.iter().map(|&l| measure([0.0; 3], l, None)).collect();
+    f.update(&first).unwrap();
+    f.predict(&MotionInput::Odometry {
+        ds_m: 0.0,
+        dtheta_rad: 0.0,
+        dt_s: 1.0,
+    })
+    .unwrap();
+    (f, lms)
+}
+
+#[test]
+fn a_loop_closure_needs_the_configured_support() {
+    for mode in [AssociationMode::NearestNeighbour, AssociationMode::Jcbb] {
+        // One re-observed landmark cannot close the loop alone with a support of 2 …
+        let (mut f, lms) = uncertain_revisit(mode, 2);
+        let before = f.pose();
+        let rep = f.update(&[measure([0.0; 3], lms[0], None)]).unwrap();
+        assert_eq!(
+            rep.outcomes[0],
+            ObservationOutcome::Rejected {
+                reason: RejectReason::UnsupportedLoopClosure
+            },
+            "{mode:?}"
+        );
+        assert_eq!(f.pose(), before, "nothing fused");
+        assert_eq!(f.landmark_count(), 3, "and nothing created");
+        assert_eq!(f.association_stats().loop_closure_unsupported_rejections, 1);
+        // … two together can …
+        let rep = f
+            .update(&[
+                measure([0.0; 3], lms[0], None),
+                measure([0.0; 3], lms[1], None),
+            ])
+            .unwrap();
+        assert_eq!(
+            rep.outcomes.iter().map(fused_into).collect::<Vec<_>>(),
+            vec![Some(0), Some(1)],
+            "{mode:?}"
+        );
+        assert!(f.pose_covariance()[(2, 2)] < 0.01, "the closure shrank σ_θ");
+        // … and without the rule (support 1) a single one does.
+        let (mut f, lms) = uncertain_revisit(mode, 1);
+        let rep = f.update(&[measure([0.0; 3], lms[2], None)]).unwrap();
+        assert_eq!(
+            rep.outcomes[0],
+            ObservationOutcome::Updated { landmark_id: 2 }
+        );
+    }
+}
+
 /// A random walk through a random map with noisy detections, run twice: with the spatial
 /// index and with every landmark a candidate. The index is conservative, so both runs
 /// must agree bit for bit.
@@ -429,4 +492,21 @@ fn bad_parameters_are_named() {
     assert!(e.contains("new_landmark_threshold"), "{e}");
     let e = err(&|c| c.jcbb_max_nodes = 0);
     assert!(e.contains("jcbb_max_nodes"), "{e}");
+    let e = err(&|c| c.loop_closure_min_support = 0);
+    assert!(
+        e.contains("filter.loop_closure_min_support") && e.contains("≥ 1"),
+        "{e}"
+    );
+    for r in [0.5, f64::NAN, f64::INFINITY] {
+        let e = err(&|c| c.loop_closure_innovation_ratio = r);
+        assert!(e.contains("filter.loop_closure_innovation_ratio"), "{e}");
+    }
+    let e = err(&|c| {
+        c.association = AssociationMode::Known;
+        c.loop_closure_min_support = 3
+    });
+    assert!(
+        e.contains("loop_closure_min_support") && e.contains("unknown-ID"),
+        "{e}"
+    );
 }

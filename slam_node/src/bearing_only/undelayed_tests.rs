@@ -38,6 +38,8 @@ fn config(method: BearingOnlyMethod) -> FilterConfig {
         jcbb_max_nodes: crate::association::default_jcbb_max_nodes(),
         confirm_count: 1,
         confirm_window_scans: None,
+        loop_closure_min_support: 1,
+        loop_closure_innovation_ratio: 4.0,
     }
 }
 
