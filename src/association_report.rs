@@ -985,8 +985,8 @@ their candidates from the spatial index, `association_nn_all_candidates` tests e
 landmark (the O(n)-per-detection reference). The index keeps ≈ 1 candidate per detection \
 at every map size; what grows with the map is its O(n) per-scan synchronisation (two float \
 compares per landmark) and the square of cells a query visits, which is sized by the largest \
-landmark σ in the map. Record the criterion figures beside the filter's \
-(`cargo bench -p slam_node --no-default-features --bench filter`).\n";
+landmark σ in the map. The figures, beside the filter's, are in `docs/benchmarks.md` \
+(section *Association*).\n";
 
 /// Why a loop closure needs support, and the ablation without it.
 fn loop_closure_section(r: &Results, nn: &Aggregate, jc: &Aggregate) -> String {
