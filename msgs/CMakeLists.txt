@@ -8,6 +8,7 @@ find_package(std_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SlamState.msg"
   "msg/EvaluationState.msg"
+  "msg/Associations.msg"
   DEPENDENCIES std_msgs
 )
 

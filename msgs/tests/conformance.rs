@@ -14,7 +14,7 @@ use std::{fmt::Debug, fs, path::PathBuf};
 
 use msgs::{
     builtin_interfaces::{Duration, Time},
-    ekf_slam_msgs::{EvaluationState, SlamState},
+    ekf_slam_msgs::{Associations, EvaluationState, SlamState},
     from_cdr,
     geometry_msgs::{
         Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
@@ -317,6 +317,15 @@ cases! {
         pose_nees: f(506),
         wrong_associations: u(507),
     };
+    ekf_slam_msgs__Associations => Associations {
+        header: header(600, "map"),
+        outcomes: vec![0, 1, 2, 3],
+        landmark_ids: vec![n(601), n(602), n(603), -1],
+        reject_reasons: vec![String::new(), String::new(), String::new(), "innovation_gate".into()],
+        confirmed_ids: vec![n(610)],
+        removed_ids: vec![n(611), n(612)],
+    };
+    ekf_slam_msgs__Associations__default => Associations::default();
 }
 
 /// Every vector file has a case here (and so nothing rclpy produced goes unchecked).

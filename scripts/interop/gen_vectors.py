@@ -64,7 +64,7 @@ def b(i, k):
 # ----------------------------------------------------------------------------- builders
 def cases():
     from builtin_interfaces.msg import Duration, Time
-    from ekf_slam_msgs.msg import EvaluationState, SlamState
+    from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState
     from geometry_msgs.msg import (Point, Pose, PoseStamped, PoseWithCovariance,
                                    PoseWithCovarianceStamped, Quaternion, Transform,
                                    TransformStamped, Twist, TwistWithCovariance, Vector3)
@@ -198,6 +198,12 @@ def cases():
             header=header(500, "map"), position_error_m=f(501), heading_error_rad=f(502),
             map_rms_m=f(503), landmarks_mapped=u(504), landmarks_total=u(505),
             pose_nees=f(506), wrong_associations=u(507)),
+        "ekf_slam_msgs__Associations": Associations(
+            header=header(600, "map"), outcomes=[0, 1, 2, 3],
+            landmark_ids=[n(601), n(602), n(603), -1],
+            reject_reasons=["", "", "", "innovation_gate"],
+            confirmed_ids=[n(610)], removed_ids=[n(611), n(612)]),
+        "ekf_slam_msgs__Associations__default": Associations(),
     }
 
 

@@ -16,7 +16,7 @@ use ros2_client::{NodeName, NodeOptions, Publisher};
 use tokio::sync::{oneshot, watch};
 
 use msgs::builtin_interfaces::Time;
-use msgs::ekf_slam_msgs::SlamState;
+use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::{Pose, PoseWithCovarianceStamped};
 use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
 use msgs::nav_msgs::Odometry;
@@ -211,12 +211,22 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
     .unwrap();
     let (tf_sub, tf_topic) =
         pubsub::create_subscription::<TFMessage>(&mut feeder, &args, "/tf", &qos::tf()).unwrap();
+    let (assoc_sub, assoc_topic) = pubsub::create_subscription::<Associations>(
+        &mut feeder,
+        &args,
+        "slam/associations",
+        &qos::sensor_reliable(1000),
+    )
+    .unwrap();
     wait_subscriber(&feeder, &odom_pub, &odom_topic).await;
     wait_subscriber(&feeder, &det_pub, &det_topic).await;
     pubsub::wait_for_publisher(&feeder, &pose_sub, &pose_topic, WAIT)
         .await
         .unwrap();
     pubsub::wait_for_publisher(&feeder, &tf_sub, &tf_topic, WAIT)
+        .await
+        .unwrap();
+    pubsub::wait_for_publisher(&feeder, &assoc_sub, &assoc_topic, WAIT)
         .await
         .unwrap();
 
@@ -310,6 +320,31 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
         assert_eq!(stamps, every_stamp, "map → odom stamps");
     }
 
+    // slam/associations: one per scan, at its stamp: the first sighting initializes the
+    // three landmarks (known IDs: map ID = detection ID), every later scan updates them.
+    {
+        let stream = assoc_sub.async_stream();
+        futures::pin_mut!(stream);
+        for j in 1..=scans {
+            let a = next(&mut stream).await;
+            a.validate().unwrap();
+            assert_eq!(a.header.stamp, Time::from_nanos(5 * j as i64 * DT_NS));
+            assert_eq!(a.header.frame_id, "map");
+            let want = if j == 1 {
+                Associations::INITIALIZED
+            } else {
+                Associations::UPDATED
+            };
+            assert_eq!(a.outcomes, vec![want; 3], "scan {j}");
+            let ids: Vec<i32> = LANDMARKS.iter().map(|l| l.0).collect();
+            assert_eq!(a.landmark_ids, ids);
+            assert!(a.reject_reasons.iter().all(String::is_empty));
+            // confirm_count 1: every new landmark is confirmed with its first sighting.
+            assert_eq!(a.confirmed_ids, if j == 1 { ids.clone() } else { vec![] });
+            assert!(a.removed_ids.is_empty());
+        }
+    }
+
     // Late subscribers get the latched map and state (transient local).
     let (state_sub, _) =
         pubsub::create_subscription::<SlamState>(&mut feeder, &args, "slam/state", &qos::latched())
@@ -365,7 +400,15 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
     assert!(summary.clean_shutdown);
     assert_eq!(summary.filter.landmark_count(), 3);
     assert_eq!(summary.pending_at_shutdown, 0);
-    drop((odom_pub, det_pub, pose_sub, tf_sub, state_sub, markers_sub));
+    drop((
+        odom_pub,
+        det_pub,
+        pose_sub,
+        tf_sub,
+        assoc_sub,
+        state_sub,
+        markers_sub,
+    ));
     msgs::runtime::shutdown::close_node(feeder, feeder_spin, Duration::from_secs(5)).await;
 }
 

@@ -48,6 +48,8 @@ T = {  # topic -> (ROS type name, python type import path)
     f"{NS}/slam/landmarks": ("visualization_msgs/msg/MarkerArray",
                              "visualization_msgs.msg.MarkerArray"),
     f"{NS}/slam/state": ("ekf_slam_msgs/msg/SlamState", "ekf_slam_msgs.msg.SlamState"),
+    f"{NS}/slam/associations": ("ekf_slam_msgs/msg/Associations",
+                                "ekf_slam_msgs.msg.Associations"),
     f"{NS}/evaluation": ("ekf_slam_msgs/msg/EvaluationState", "ekf_slam_msgs.msg.EvaluationState"),
     "/rosout": ("rcl_interfaces/msg/Log", "rcl_interfaces.msg.Log"),
 }
@@ -112,7 +114,7 @@ class PairRun:
         # slam_node's outputs must be matched before the simulator starts; the simulator
         # itself waits for its two subscribers (slam_node and us).
         for topic in (f"{NS}/slam/pose", f"{NS}/slam/path", f"{NS}/slam/state",
-                      f"{NS}/slam/landmarks"):
+                      f"{NS}/slam/landmarks", f"{NS}/slam/associations"):
             self.wait_pub(topic)
         self.node_seen = {}  # node -> s after the simulator's start when rclpy first saw it
         self.t_sim = time.monotonic()
@@ -281,7 +283,7 @@ def test_publishers_are_our_nodes(run):
         f"{NS}/ground_truth/pose": {"sim_node"}, f"{NS}/ground_truth/landmarks": {"sim_node"},
         f"{NS}/slam/pose": {"slam_node"}, f"{NS}/slam/path": {"slam_node"},
         f"{NS}/slam/landmarks": {"slam_node"}, f"{NS}/slam/state": {"slam_node"},
-        f"{NS}/evaluation": {"evaluator"}, "/tf": {"sim_node", "slam_node"},
+        f"{NS}/slam/associations": {"slam_node"}, f"{NS}/evaluation": {"evaluator"}, "/tf": {"sim_node", "slam_node"},
         "/clock": {"sim_node"},
     }
     problems = []
@@ -538,6 +540,35 @@ def test_one_estimate_per_stamp(run):
     dup_t = sorted({s / 1e9 for s in mo if mo.count(s) > 1})
     assert not dup_p and not dup_t, (f"stamps published more than once: slam/pose {dup_p[:8]}…, "
                                      f"map → odom {dup_t[:8]}…")
+
+
+def test_associations_per_scan(run):
+    """slam/associations, decoded by rclpy with the interface package built from msgs/msg:
+    one message per detections message, at its stamp, one entry per detection. Known IDs
+    (lab yard): the map ID is the detection's ID, the first sighting initializes, the
+    later ones update."""
+    from ekf_slam_msgs.msg import Associations
+
+    dets = run.by_stamp(DETECTIONS)
+    msgs = run.msgs(f"{NS}/slam/associations")
+    stamps = [stamp_ns(m.header.stamp) for m in msgs]
+    assert stamps == sorted(set(stamps)), "one slam/associations per stamp, in order"
+    assert set(stamps) == set(dets), (f"{len(stamps)} slam/associations for {len(dets)} "
+                                      f"detection messages")
+    seen = set()
+    for m in msgs:
+        assert m.header.frame_id == "map"
+        d = dets[stamp_ns(m.header.stamp)].sensed_data
+        assert len(m.outcomes) == len(m.landmark_ids) == len(m.reject_reasons) == len(d)
+        assert sorted(m.confirmed_ids) == sorted(x.id for x, o in zip(d, m.outcomes)
+                                                 if o == Associations.INITIALIZED)
+        assert len(m.removed_ids) == 0
+        for o, lid, why, x in zip(m.outcomes, m.landmark_ids, m.reject_reasons, d):
+            assert o in (Associations.INITIALIZED, Associations.UPDATED), (o, why)
+            assert lid == x.id and why == ""
+            assert (o == Associations.INITIALIZED) == (x.id not in seen)
+            seen.add(x.id)
+    assert seen, "no detection was associated"
 
 
 def test_slam_pose_near_truth(run):

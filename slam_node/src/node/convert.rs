@@ -20,7 +20,7 @@
 use std::collections::{HashMap, VecDeque};
 
 use msgs::builtin_interfaces::{Duration, Time};
-use msgs::ekf_slam_msgs::SlamState;
+use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::{
     Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion, Transform,
     TransformStamped, Vector3,
@@ -37,7 +37,10 @@ use super::input_queue::{DetectionBatch, OdometrySample};
 use crate::angle::wrap_angle;
 use crate::bearing_only::HypothesisView;
 use crate::config::ObservationNoiseStd;
-use crate::filter::{EkfSlam, LandmarkView, Observation, SensorSetup};
+use crate::filter::{
+    EkfSlam, LandmarkView, Observation, ObservationOutcome, ScanReport, SensorSetup,
+};
+use crate::map_management::MapEvents;
 use crate::observation_model::SensorMount;
 
 /// Variance published for z, roll and pitch (see the module documentation).
@@ -473,6 +476,45 @@ pub fn hypothesis_markers(
     vec![means, ellipses]
 }
 
+/// `slam/associations` of one applied scan: each detection's outcome and landmark, in
+/// detection order, and the map-management events of the update.
+pub fn associations_msg(
+    report: &ScanReport,
+    events: &MapEvents,
+    stamp: Time,
+    frame: &str,
+) -> Associations {
+    let n = report.outcomes.len();
+    let mut a = Associations {
+        header: Header::new(stamp, frame),
+        outcomes: Vec::with_capacity(n),
+        landmark_ids: Vec::with_capacity(n),
+        reject_reasons: Vec::with_capacity(n),
+        confirmed_ids: events.confirmed.iter().map(|&id| id as i32).collect(),
+        removed_ids: events.removed.iter().map(|&id| id as i32).collect(),
+    };
+    for o in &report.outcomes {
+        let (outcome, id, reason) = match *o {
+            ObservationOutcome::Updated { landmark_id } => {
+                (Associations::UPDATED, landmark_id as i32, "")
+            }
+            ObservationOutcome::Initialized { landmark_id } => {
+                (Associations::INITIALIZED, landmark_id as i32, "")
+            }
+            ObservationOutcome::Ignored { landmark_id } => {
+                (Associations::IGNORED, landmark_id as i32, "")
+            }
+            ObservationOutcome::Rejected { reason } => {
+                (Associations::REJECTED, -1, reason.as_str())
+            }
+        };
+        a.outcomes.push(outcome);
+        a.landmark_ids.push(id);
+        a.reject_reasons.push(reason.to_owned());
+    }
+    a
+}
+
 /// The joint state as `ekf_slam_msgs/SlamState`: the full covariance while the map has at
 /// most `full_max_landmarks` landmarks, else the block layout.
 pub fn slam_state(
@@ -532,6 +574,46 @@ mod tests {
     use crate::motion_model::MotionInput;
     use msgs::geometry_msgs::Point as P;
     use nalgebra::Matrix2;
+
+    #[test]
+    fn associations_carry_outcome_landmark_and_reason_per_detection() {
+        use crate::filter::RejectReason;
+        let report = ScanReport {
+            outcomes: vec![
+                ObservationOutcome::Updated { landmark_id: 4 },
+                ObservationOutcome::Rejected {
+                    reason: RejectReason::UnsupportedLoopClosure,
+                },
+                ObservationOutcome::Initialized { landmark_id: 9 },
+                ObservationOutcome::Ignored { landmark_id: 2 },
+            ],
+            nis: None,
+            nis_dof: 0,
+        };
+        let events = MapEvents {
+            tentative: vec![9],
+            confirmed: vec![3],
+            removed: vec![5, 6],
+        };
+        let a = associations_msg(&report, &events, Time::from_nanos(1_500_000_000), "map");
+        a.validate().unwrap();
+        assert_eq!(a.header.stamp, Time::from_nanos(1_500_000_000));
+        assert_eq!(
+            a.outcomes,
+            vec![
+                Associations::UPDATED,
+                Associations::REJECTED,
+                Associations::INITIALIZED,
+                Associations::IGNORED
+            ]
+        );
+        assert_eq!(a.landmark_ids, vec![4, -1, 9, 2]);
+        assert_eq!(
+            a.reject_reasons,
+            vec!["", "unsupported_loop_closure", "", ""]
+        );
+        assert_eq!((a.confirmed_ids, a.removed_ids), (vec![3], vec![5, 6]));
+    }
 
     fn check() -> DetectionCheck {
         DetectionCheck {

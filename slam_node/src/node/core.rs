@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use msgs::builtin_interfaces::Time;
-use msgs::ekf_slam_msgs::SlamState;
+use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
@@ -63,6 +63,8 @@ pub(crate) struct Core {
     pub state_dirty: bool,
     warnings: Vec<Warning>,
     events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
+    /// `slam/associations` of the scans applied since the last `take_associations`.
+    associations: Vec<Associations>,
 }
 
 impl Core {
@@ -105,12 +107,18 @@ impl Core {
             state_dirty: false,
             warnings: Vec::new(),
             events,
+            associations: Vec::new(),
         })
     }
 
     fn drop_msg(&mut self, reason: DropReason, detail: String) {
         self.counters.drop(reason);
         self.warnings.push((reason.as_str(), detail));
+    }
+
+    /// `slam/associations` of the scans applied since the last call, in order.
+    pub fn take_associations(&mut self) -> Vec<Associations> {
+        std::mem::take(&mut self.associations)
     }
 
     /// Warnings produced since the last call.
@@ -274,6 +282,12 @@ impl Core {
                                         1;
                                 }
                             }
+                            self.associations.push(convert::associations_msg(
+                                &report,
+                                self.filter.map_events(),
+                                Time::from_nanos(batch.stamp_ns),
+                                &self.settings.node.map_frame,
+                            ));
                             self.pose_dirty = true;
                             self.scan_at_ns = Some(self.estimate_stamp(Time::ZERO).to_nanos());
                             self.markers_dirty = true;

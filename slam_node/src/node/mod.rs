@@ -20,6 +20,7 @@
 //! | `slam/landmarks` | `visualization_msgs/msg/MarkerArray` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
 //! | `slam/state` | `ekf_slam_msgs/msg/SlamState` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
 //! | `/tf` | `tf2_msgs/msg/TFMessage` (`map → odom`) | out, with every pose once odometry is known | reliable, volatile, keep last 100 |
+//! | `slam/associations` | `ekf_slam_msgs/msg/Associations` | out, one per applied detections message: each detection's outcome and landmark | reliable, volatile, keep last 1000 |
 //!
 //! Every output is stamped with the time the estimate refers to: the stamp of the last
 //! odometry applied (before any odometry: the last detection's). The throttled outputs
@@ -79,7 +80,7 @@ use serde_yaml_ng::Value;
 use tokio::sync::{mpsc, watch};
 
 use msgs::builtin_interfaces::Time;
-use msgs::ekf_slam_msgs::SlamState;
+use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
@@ -117,6 +118,8 @@ pub mod topics {
     pub const STATE: &str = "slam/state";
     /// `map → odom` out.
     pub const TF: &str = "/tf";
+    /// Data association of every applied scan out.
+    pub const ASSOCIATIONS: &str = "slam/associations";
 }
 
 /// How to run the node in a program: its command-line ROS arguments (remaps, namespace,
@@ -226,6 +229,8 @@ pub struct SlamNodeTopics {
     pub state: String,
     /// TF out.
     pub tf: String,
+    /// Associations out.
+    pub associations: String,
 }
 
 /// What the node has processed so far (sent after every handled message).
@@ -301,6 +306,7 @@ struct Outputs {
     path: Publisher<Path>,
     landmarks: Publisher<MarkerArray>,
     state: Publisher<SlamState>,
+    associations: Publisher<Associations>,
     tf: Publisher<TFMessage>,
 }
 
@@ -467,6 +473,16 @@ impl Shell<'_> {
 
     fn after_input(&mut self) {
         self.flush_warnings();
+        // One per applied scan, before the pose and state that include it; only while
+        // somebody listens (nothing is replayed on a volatile topic anyway).
+        let scans = self.core.take_associations();
+        if !scans.is_empty() && self.wanted(&self.topics.associations) {
+            for a in scans {
+                if let Err(e) = self.out.associations.publish(a) {
+                    self.publish_failed(topics::ASSOCIATIONS, e);
+                }
+            }
+        }
         self.publish(false);
         self.report_progress();
     }
@@ -550,6 +566,12 @@ pub async fn run_slam_node(
         pubsub::create_publisher::<SlamState>(&mut node, args, topics::STATE, &qos::latched())?;
     let (tf, tf_topic) =
         pubsub::create_publisher::<TFMessage>(&mut node, args, topics::TF, &qos::tf())?;
+    let (associations, associations_topic) = pubsub::create_publisher::<Associations>(
+        &mut node,
+        args,
+        topics::ASSOCIATIONS,
+        &qos::sensor_reliable(1000),
+    )?;
     let topics = SlamNodeTopics {
         odom: odom_topic,
         detections: det_topic,
@@ -558,6 +580,7 @@ pub async fn run_slam_node(
         landmarks: landmarks_topic,
         state: state_topic,
         tf: tf_topic,
+        associations: associations_topic,
     };
 
     let rosout = Rosout::new(&node, &identity, args.log_level);
@@ -600,6 +623,7 @@ pub async fn run_slam_node(
             landmarks,
             state,
             tf,
+            associations,
         },
         rosout,
         limiter: RateLimitedLog::per_second(),
