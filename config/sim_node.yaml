@@ -29,3 +29,4 @@ sim_node:
     evaluate: true           # run the evaluator (ground truth vs slam/pose + slam/state)
     evaluator:
       namespaces: [""]       # estimator namespaces relative to ours ("" = same namespace)
+      associations: true     # score scans from slam/associations (exact association metrics)

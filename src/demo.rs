@@ -347,6 +347,8 @@ pub async fn run_demo(
                 &format!("slam/pose:={}", p.topics.pose),
                 "-r",
                 &format!("slam/state:={}", p.topics.state),
+                "-r",
+                &format!("slam/associations:={}", p.topics.associations),
             ],
             &[],
         )?;
@@ -356,6 +358,7 @@ pub async fn run_demo(
         setup.log_level = Some(cfg.log_level);
         setup.log_summary = false;
         setup.wait_for_publishers = Some(setup_timeout);
+        setup.associations = true;
         setup.drain_timeout = Duration::from_secs(20);
         let (tx, rx) = watch::channel(EvalProgress::default());
         setup.progress = Some(tx);

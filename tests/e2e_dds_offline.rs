@@ -116,6 +116,26 @@ async fn course_default_over_dds_equals_the_offline_run() {
     assert_eq!(outcome.sim.steps, 800);
 }
 
+/// Unknown IDs with clutter, missed detections, tentative landmarks and the loop-closure
+/// support rule (q5, JCBB): the evaluators score the scans from `slam/associations`, so
+/// the DDS run equals the offline one association metrics included.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn unknown_ids_with_clutter_over_dds_equal_the_offline_run() {
+    if !dds_allowed("unknown_ids_with_clutter_over_dds_equal_the_offline_run") {
+        return;
+    }
+    let cfg = DemoConfig::new("q5_long_loop_dense_jcbb", 175).unwrap();
+    let outcome = demo(cfg).await;
+    let offline = offline("q5_long_loop_dense_jcbb", outcome.monte_carlo.base_seed);
+    assert_same(&outcome, &offline);
+    let slam = &outcome.report.methods[0];
+    assert!(
+        slam.wrong_associations > 0.0,
+        "clutter is fused now and then: {slam:?}"
+    );
+    assert_eq!(outcome.sim.steps, 2000);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn paced_run_with_another_seed_equals_the_offline_run() {
     // Wall-clock pacing (speed 16: the 32 s loop in 2 s) changes nothing but the timing.

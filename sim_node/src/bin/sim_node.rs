@@ -175,6 +175,7 @@ async fn run(args: RosArgs, cli: Cli) -> Result<(), Box<dyn std::error::Error>> 
             setup.log_level = args.log_level;
             setup.log_summary = false; // printed below, on stdout
             setup.drain_timeout = Duration::from_secs_f64(config.flow_control.timeout_s.max(1.0));
+            setup.associations = config.evaluator.associations;
             let done = wait_true(done_rx.clone());
             let stop = wait_true(stop_rx.clone());
             evaluators.push(tokio::spawn(async move {

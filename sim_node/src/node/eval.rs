@@ -37,6 +37,17 @@
 //!   odometry-only baseline, ignored), a detection whose ID appears in the map with this scan
 //!   initialized it; a missing or duplicated ID was rejected. This is what the filter does,
 //!   so the rows equal the offline ones.
+//! * with [`EvaluatorSetup::associations`] (slam_node's `slam/associations`, one per
+//!   applied scan): each detection's outcome and landmark as the filter decided, and the
+//!   landmarks map management confirmed or removed. The records are then the offline
+//!   runner's ([`records_from_associations`]) and tentative landmarks are left out of the
+//!   scored map, so every association metric equals the offline one, unknown IDs and
+//!   `confirm_count > 1` included. A scan step waits for its message; one that never comes
+//!   (or an estimator that never publishes the topic) falls back to the inference below,
+//!   counted in [`Anomalies::inferred_associations`].
+//!
+//! Without it, the records are inferred:
+//!
 //! * unknown IDs: each landmark that appears with a scan is attributed to the detection whose
 //!   inverse observation from the corrected pose lies closest to it (map-to-truth matching by
 //!   initialization). Which landmark a re-observation was fused into is not in `SlamState`,
@@ -45,9 +56,9 @@
 //!
 //! A landmark that disappears from the state with a scan (map management removed it) is
 //! forgotten by the evaluator after that scan is scored, as the offline runner does.
-//! `SlamState` does not say which landmarks are still tentative, so with map management's
-//! confirmation (`confirm_count > 1`) the evaluated map also holds tentative landmarks,
-//! which the offline runner leaves out.
+//! `SlamState` does not say which landmarks are still tentative, so without
+//! `slam/associations` and with map management's confirmation (`confirm_count > 1`) the
+//! evaluated map also holds tentative landmarks, which the offline runner leaves out.
 //!
 //! The filter's NIS is not in `SlamState` either, so the rows have `nis: None`.
 
@@ -57,7 +68,7 @@ use std::future::Future;
 use std::time::Duration;
 
 use futures::StreamExt;
-use msgs::ekf_slam_msgs::{EvaluationState, SlamState};
+use msgs::ekf_slam_msgs::{Associations, EvaluationState, SlamState};
 use msgs::geometry_msgs::{PoseWithCovarianceStamped, Quaternion};
 use msgs::runtime::logging::{RateLimitedLog, Rosout};
 use msgs::runtime::{pubsub, qos, shutdown, LogLevel, NodeIdentity, RosArgs, RuntimeError};
@@ -158,6 +169,9 @@ pub struct Anomalies {
     /// update (the scan's state already finalized the step) and for the final re-publication
     /// at shutdown; not an error.
     pub late: u64,
+    /// Scans scored from inferred associations although `slam/associations` was expected
+    /// (its message never came).
+    pub inferred_associations: u64,
 }
 
 /// A pose sample of one stamp.
@@ -172,6 +186,7 @@ struct PoseSample {
 struct Pending {
     pose: Option<PoseSample>,
     state: Option<StateEstimate>,
+    associations: Option<Associations>,
 }
 
 /// The pure evaluation pipeline: messages in, rows out (no DDS; see the module docs).
@@ -192,6 +207,12 @@ pub struct StepAssembler {
     /// The estimate of the last finalized step (held over missing steps).
     last: StateEstimate,
     anomalies: Anomalies,
+    /// Scan steps wait for their `slam/associations` and are scored from it.
+    use_associations: bool,
+    latest_associations: u64,
+    /// Landmarks created but not yet confirmed (from the associations' events): left out
+    /// of the scored map, as the offline runner leaves them out.
+    tentative: HashSet<u32>,
 }
 
 /// Is `q` exactly the quaternion the ROS conversion makes of `yaw`?
@@ -242,7 +263,33 @@ impl StepAssembler {
                 landmarks: Vec::new(),
             },
             anomalies: Anomalies::default(),
+            use_associations: false,
+            latest_associations: 0,
+            tentative: HashSet::new(),
         })
+    }
+
+    /// Scores scans from `slam/associations` (see the module docs) instead of inferring
+    /// the associations from the map.
+    pub fn use_associations(&mut self) {
+        self.use_associations = true;
+    }
+
+    /// Takes one `slam/associations`; returns the steps it finalized.
+    pub fn push_associations(&mut self, a: &Associations) -> Vec<EvaluatedStep> {
+        if !self.use_associations {
+            return Vec::new();
+        }
+        let Some(k) = self.open_step(a.header.stamp) else {
+            return Vec::new();
+        };
+        if a.validate().is_err() {
+            self.anomalies.ignored += 1;
+            return Vec::new();
+        }
+        self.pending.entry(k).or_default().associations = Some(a.clone());
+        self.latest_associations = self.latest_associations.max(k);
+        self.advance()
     }
 
     /// Number of steps of the run.
@@ -358,7 +405,14 @@ impl StepAssembler {
         let has_state = p.is_some_and(|p| p.state.is_some());
         let has_pose = p.is_some_and(|p| p.pose.is_some());
         if needs_state {
-            has_state || (self.latest_state > k && self.latest_pose > k)
+            // An estimator that never published `slam/associations` is not waited for once
+            // its state has moved past the scan.
+            let has_associations = !self.use_associations
+                || self.steps[(k - 1) as usize].scan.is_none()
+                || p.is_some_and(|p| p.associations.is_some())
+                || self.latest_associations > k
+                || (self.latest_associations == 0 && self.latest_state > k);
+            (has_state || (self.latest_state > k && self.latest_pose > k)) && has_associations
         } else {
             has_state || has_pose || self.latest_pose > k
         }
@@ -415,16 +469,30 @@ impl StepAssembler {
                 (self.last.clone(), EstimateSource::Held)
             }
         };
-        let records = match &step.scan {
-            Some(scan) => infer_records(
-                self.matching,
-                self.reobservations_fused,
-                scan,
-                &self.last,
-                &estimate,
-            ),
-            None => Vec::new(),
+        let mut estimate = estimate;
+        let records = match (&step.scan, pending.associations) {
+            (Some(scan), Some(a)) if a.outcomes.len() == scan.detections.len() => {
+                records_from_associations(&a, &mut self.tentative)
+            }
+            (Some(scan), _) => {
+                if self.use_associations {
+                    self.anomalies.inferred_associations += 1;
+                }
+                infer_records(
+                    self.matching,
+                    self.reobservations_fused,
+                    scan,
+                    &self.last,
+                    &estimate,
+                )
+            }
+            (None, _) => Vec::new(),
         };
+        if self.use_associations {
+            estimate
+                .landmarks
+                .retain(|l| !self.tentative.contains(&l.map_id));
+        }
         let snapshot = EstimateSnapshot {
             pose: &estimate.pose,
             landmarks: &estimate.landmarks,
@@ -458,6 +526,48 @@ impl StepAssembler {
         self.last = estimate;
         out
     }
+}
+
+/// The association records of a scan as the offline runner makes them
+/// (`ekf_slam::adapter::map_association_records`), from the filter's own `slam/associations`:
+/// a landmark enters the scored map with the detection that confirms it, and detections of
+/// tentative (or just removed) landmarks are not scored. `tentative` is brought up to date
+/// with the message's events first.
+pub fn records_from_associations(
+    a: &Associations,
+    tentative: &mut HashSet<u32>,
+) -> Vec<AssociationRecord> {
+    let as_ids =
+        |v: &[i32]| -> HashSet<u32> { v.iter().filter_map(|&id| u32::try_from(id).ok()).collect() };
+    let (confirmed, removed) = (as_ids(&a.confirmed_ids), as_ids(&a.removed_ids));
+    for (&o, &id) in a.outcomes.iter().zip(&a.landmark_ids) {
+        if let (Associations::INITIALIZED, Ok(id)) = (o, u32::try_from(id)) {
+            tentative.insert(id);
+        }
+    }
+    tentative.retain(|id| !confirmed.contains(id) && !removed.contains(id));
+    a.outcomes
+        .iter()
+        .zip(&a.landmark_ids)
+        .enumerate()
+        .map(|(i, (&o, &id))| {
+            let id = u32::try_from(id)
+                .ok()
+                .filter(|_| o != Associations::REJECTED);
+            let (map_id, initialized) = match id {
+                Some(id) if confirmed.contains(&id) => (Some(id), true),
+                Some(id) if tentative.contains(&id) || removed.contains(&id) => (None, false),
+                Some(id) if o == Associations::UPDATED => (Some(id), false),
+                Some(id) if o == Associations::INITIALIZED => (Some(id), true),
+                _ => (None, false),
+            };
+            AssociationRecord {
+                detection_index: i,
+                map_id,
+                initialized,
+            }
+        })
+        .collect()
 }
 
 /// The association records of a scan, inferred from the map before (`prior`) and after
@@ -605,8 +715,12 @@ pub struct EvaluatorSetup {
     /// finalizing with what arrived.
     pub drain_timeout: Duration,
     /// Before reporting `ready`, wait (at most this long) until `slam/pose` and
-    /// `slam/state` each have a matched publisher.
+    /// `slam/state` (and `slam/associations` if used) each have a matched publisher.
     pub wait_for_publishers: Option<Duration>,
+    /// Score scans from the estimator's `slam/associations` (slam_node publishes it):
+    /// exactly the offline runner's association scoring, tentative landmarks left out.
+    /// `false`: associations are inferred from `slam/state` (any estimator).
+    pub associations: bool,
 }
 
 impl EvaluatorSetup {
@@ -626,6 +740,7 @@ impl EvaluatorSetup {
             progress: None,
             drain_timeout: Duration::from_secs(10),
             wait_for_publishers: None,
+            associations: false,
         }
     }
 }
@@ -709,9 +824,13 @@ pub async fn run_evaluator_node(
         progress,
         drain_timeout,
         wait_for_publishers,
+        associations: use_associations,
     } = setup;
     let mut assembler = StepAssembler::new(&scenario, seed, reobservations_fused, cadence)
         .map_err(|e| EvaluatorNodeError::Config(format!("scenario {}: {e}", scenario.source)))?;
+    if use_associations {
+        assembler.use_associations();
+    }
     let clock = assembler.clock();
     let map_frame = "map";
 
@@ -743,6 +862,16 @@ pub async fn run_evaluator_node(
             "evaluation",
             &qos::sensor_reliable(100),
         )?;
+        let associations = if use_associations {
+            Some(pubsub::create_subscription::<Associations>(
+                &mut node,
+                &args,
+                "slam/associations",
+                &depth,
+            )?)
+        } else {
+            None
+        };
         Ok((
             states,
             states_topic,
@@ -750,16 +879,18 @@ pub async fn run_evaluator_node(
             poses_topic,
             evaluation,
             evaluation_topic,
+            associations,
         ))
     })();
-    let (states, states_topic, poses, poses_topic, evaluation, evaluation_topic) = match created {
-        Ok(c) => c,
-        Err(e) => {
-            shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
-            return Err(e.into());
-        }
-    };
-    if scenario.matching == LandmarkMatching::ByInitialization {
+    let (states, states_topic, poses, poses_topic, evaluation, evaluation_topic, associations) =
+        match created {
+            Ok(c) => c,
+            Err(e) => {
+                shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
+                return Err(e.into());
+            }
+        };
+    if scenario.matching == LandmarkMatching::ByInitialization && !use_associations {
         rosout.warn(&format!(
             "{label}: unknown data association: map landmarks are matched to the truth by \
              their initializing detection (inferred from {states_topic}); fused associations \
@@ -807,10 +938,13 @@ pub async fn run_evaluator_node(
     if let Some(t) = wait_for_publishers {
         let waited = async {
             pubsub::wait_for_publisher(&node, &states, &states_topic, t).await?;
+            if let Some((sub, topic)) = &associations {
+                pubsub::wait_for_publisher(&node, sub, topic, t).await?;
+            }
             pubsub::wait_for_publisher(&node, &poses, &poses_topic, t).await
         };
         if let Err(e) = waited.await {
-            drop((states, poses, evaluation));
+            drop((states, poses, evaluation, associations));
             shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
             return Err(e.into());
         }
@@ -820,7 +954,12 @@ pub async fn run_evaluator_node(
     {
         let state_stream = states.async_stream();
         let pose_stream = poses.async_stream();
-        futures::pin_mut!(state_stream, pose_stream, sim_done, stop);
+        // Without associations the stream never yields (`pending`), so its branch never runs.
+        let assoc_stream = match &associations {
+            Some((sub, _)) => futures::future::Either::Left(sub.async_stream()),
+            None => futures::future::Either::Right(futures::stream::pending()),
+        };
+        futures::pin_mut!(state_stream, pose_stream, assoc_stream, sim_done, stop);
         let mut sim_finished = false;
         let mut deadline: Option<tokio::time::Instant> = None;
         while !assembler.is_complete() {
@@ -844,6 +983,16 @@ pub async fn run_evaluator_node(
                     Some(Err(e)) => {
                         warn.warn_rosout(&rosout, "read-state", || {
                             format!("{label}: reading {states_topic} failed: {e}")
+                        });
+                        Vec::new()
+                    }
+                    None => break,
+                },
+                sample = assoc_stream.next() => match sample {
+                    Some(Ok((a, _))) => assembler.push_associations(&a),
+                    Some(Err(e)) => {
+                        warn.warn_rosout(&rosout, "read-associations", || {
+                            format!("{label}: reading slam/associations failed: {e}")
                         });
                         Vec::new()
                     }
@@ -910,7 +1059,9 @@ pub async fn run_evaluator_node(
         states_received,
         poses_received,
         anomalies,
-        exact: anomalies.held == 0 && anomalies.inexact_headings == 0,
+        exact: anomalies.held == 0
+            && anomalies.inexact_headings == 0
+            && anomalies.inferred_associations == 0,
     };
     if log_summary {
         rosout.info(&summary_line(&outcome));
@@ -924,7 +1075,7 @@ pub async fn run_evaluator_node(
     }
     // Give reliable readers of `evaluation` a moment for the last samples.
     tokio::time::sleep(Duration::from_millis(100)).await;
-    drop((states, poses, evaluation));
+    drop((states, poses, evaluation, associations));
     shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
     Ok(outcome)
 }
@@ -932,6 +1083,58 @@ pub async fn run_evaluator_node(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn records_from_associations_follow_confirmation() {
+        let msg = |outcomes: Vec<u8>, ids: Vec<i32>, confirmed: Vec<i32>, removed: Vec<i32>| {
+            Associations {
+                reject_reasons: outcomes.iter().map(|_| String::new()).collect(),
+                outcomes,
+                landmark_ids: ids,
+                confirmed_ids: confirmed,
+                removed_ids: removed,
+                ..Default::default()
+            }
+        };
+        let rec = |map_id: Option<u32>, initialized: bool, i: usize| AssociationRecord {
+            detection_index: i,
+            map_id,
+            initialized,
+        };
+        let (u, n, r) = (
+            Associations::UPDATED,
+            Associations::INITIALIZED,
+            Associations::REJECTED,
+        );
+        let mut tentative = HashSet::new();
+        // Two new landmarks, tentative: not scored yet.
+        let a = msg(vec![n, n], vec![5, 6], vec![], vec![]);
+        assert_eq!(
+            records_from_associations(&a, &mut tentative),
+            vec![rec(None, false, 0), rec(None, false, 1)]
+        );
+        assert_eq!(tentative, HashSet::from([5, 6]));
+        // 5 is confirmed by this sighting: it enters the map with it; 6 is still tentative.
+        let a = msg(vec![u, u], vec![5, 6], vec![5], vec![]);
+        assert_eq!(
+            records_from_associations(&a, &mut tentative),
+            vec![rec(Some(5), true, 0), rec(None, false, 1)]
+        );
+        // 6 expires; a rejected detection is never scored; 5 is a plain re-observation.
+        let a = msg(vec![u, r], vec![5, -1], vec![], vec![6]);
+        assert_eq!(
+            records_from_associations(&a, &mut tentative),
+            vec![rec(Some(5), false, 0), rec(None, false, 1)]
+        );
+        assert!(tentative.is_empty());
+        // confirm_count 1: confirmed at its first sighting.
+        let a = msg(vec![n], vec![7], vec![7], vec![]);
+        assert_eq!(
+            records_from_associations(&a, &mut tentative),
+            vec![rec(Some(7), true, 0)]
+        );
+        assert!(tentative.is_empty());
+    }
     use crate::node::convert::planar_to_6x6;
     use crate::node::scenario;
     use msgs::geometry_msgs::{Pose, PoseWithCovariance};

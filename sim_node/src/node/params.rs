@@ -82,12 +82,17 @@ pub struct EvaluatorParams {
     /// (`""` = the same namespace). Each gets an evaluator node named `evaluator` there,
     /// subscribing `slam/pose` and `slam/state` and publishing `evaluation`.
     pub namespaces: Vec<String>,
+    /// Score the scans from the estimator's `slam/associations` (slam_node publishes it):
+    /// the offline runner's association scoring, tentative landmarks left out. An
+    /// estimator without that topic is scored from `slam/state` as before.
+    pub associations: bool,
 }
 
 impl Default for EvaluatorParams {
     fn default() -> Self {
         EvaluatorParams {
             namespaces: vec![String::new()],
+            associations: true,
         }
     }
 }
