@@ -195,10 +195,12 @@ async fn main() {
     }
     ros_runtime::logging::init_logging(Some(ros_runtime::LogLevel::Warn));
 
-    // The slam node, defaults except: twist odometry (the driver's poses stay put) and
-    // no periodic diagnostics.
+    // The slam node, defaults except: twist odometry (the driver's poses stay put), reliable
+    // input (a drop would be counted, not hidden) and no periodic diagnostics.
     let mut options = SlamNodeOptions::new(RosArgs::default())
         .with_param("odometry_source", "twist")
+        .unwrap()
+        .with_param("input_reliability", "reliable")
         .unwrap()
         .with_param("diagnostics_period_s", 0.0)
         .unwrap();

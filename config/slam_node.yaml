@@ -37,6 +37,9 @@ slam_node:
     max_detection_wait_s: 1.0           # 0 = wait for odometry indefinitely
     max_detection_latency_s: 1.0        # late detections up to this far behind odometry are
                                         # motion-compensated, older ones dropped
+    input_reliability: best_effort      # odom + landmark_detections: best_effort matches
+                                        # best-effort and reliable publishers; reliable
+                                        # matches reliable ones only, and loses nothing
     odom_qos_depth: 1000
     detections_qos_depth: 100
     diagnostics_period_s: 10.0

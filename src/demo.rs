@@ -280,6 +280,9 @@ pub fn filter_node_options(
         .with_param("publish_tf", publish_tf)
         .map_err(param_err)?
         .with_param("diagnostics_period_s", 0.0)
+        .map_err(param_err)?
+        // Deterministic: every simulated message reaches the filter, as offline.
+        .with_param("input_reliability", "reliable")
         .map_err(param_err)
 }
 

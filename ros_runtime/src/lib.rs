@@ -7,7 +7,7 @@
 //! | [`ros_args`] | `--ros-args` parsing ([`RosArgs`]) and remapping |
 //! | [`names`] | name validation/expansion (`odom` in `/x` → `/x/odom`, `~/s` → `/x/node/s`) |
 //! | [`params`] | parameter files + `-p` merged over defaults, typed deserialization ([`Params`]) |
-//! | [`qos`] | QoS presets matching rclcpp/rclpy/tf2_ros |
+//! | [`qos`] | QoS presets matching rclcpp/rclpy/tf2_ros; [`qos::compat`]: requested-vs-offered checks that name each remote endpoint a QoS mismatch keeps from matching |
 //! | [`pubsub`] | resolved-name publishers/subscriptions, waiting for matches |
 //! | [`clock`] | `/clock` (`rosgraph_msgs/Clock`) and `use_sim_time` ([`RosClock`]) |
 //! | [`shutdown`] | SIGINT/SIGTERM and orderly teardown |

@@ -39,6 +39,20 @@ pub fn sensor_reliable(depth: usize) -> QosProfile {
     keep_last(RELIABLE, Durability::Volatile, depth.max(1))
 }
 
+/// A sensor input: volatile, keep last `depth`, best effort or reliable.
+///
+/// A best-effort subscription matches best-effort publishers (`SensorDataQoS` drivers, a
+/// bag of one replayed) and reliable ones alike, at the price of whatever the network
+/// drops; a reliable one matches reliable publishers only, and loses nothing they deliver.
+pub fn sensor_input(reliable: bool, depth: usize) -> QosProfile {
+    let reliability = if reliable {
+        RELIABLE
+    } else {
+        Reliability::BestEffort
+    };
+    keep_last(reliability, Durability::Volatile, depth.max(1))
+}
+
 /// "Latched": reliable, transient local, keep last 1 — late subscribers get the last sample
 /// (map, configuration, final reports). Subscribers must also be transient local to get it.
 pub fn latched() -> QosProfile {
@@ -80,6 +94,8 @@ pub fn tf_static() -> QosProfile {
 pub fn tf_static_listener() -> QosProfile {
     transient_local(100)
 }
+
+pub mod compat;
 
 #[cfg(test)]
 mod tests;

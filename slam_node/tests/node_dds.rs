@@ -85,7 +85,10 @@ fn detections(k: usize, pose: [f64; 3]) -> ObservationRangeBearing {
 /// The slam node with these command-line arguments, rosout off.
 fn start_node(domain: u16, argv: &[&str]) -> SpawnedSlamNode {
     let args = RosArgs::parse(argv.iter().copied()).unwrap();
-    let mut options = SlamNodeOptions::new(args);
+    // Reliable input, so that the counts below are exact; `-p` in `argv` still overrides.
+    let mut options = SlamNodeOptions::new(args)
+        .with_param("input_reliability", "reliable")
+        .unwrap();
     options.enable_rosout = false;
     spawn_slam_node(localhost_context(domain), options)
 }

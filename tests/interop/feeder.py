@@ -142,7 +142,7 @@ class Feed:
     """rclpy publishers of `odom` and `landmark_detections` into a running slam_node, and
     recorders of its outputs (root namespace, default topic names)."""
 
-    def __init__(self, peer, ns=""):
+    def __init__(self, peer, ns="", best_effort=False):
         from ekf_slam_msgs.msg import SlamState
         from geometry_msgs.msg import PoseWithCovarianceStamped
         from mrpt_msgs.msg import ObservationRangeBearing
@@ -150,13 +150,14 @@ class Feed:
         from rcl_interfaces.msg import Log
         from tf2_msgs.msg import TFMessage
 
-        from conftest import qos_reliable
+        from conftest import qos_best_effort, qos_reliable
 
         self.peer = peer
         self.ns = ns
-        self.odom_pub = peer.publisher(Odometry, f"{ns}/odom", qos_reliable(1000))
+        sensor = qos_best_effort if best_effort else qos_reliable
+        self.odom_pub = peer.publisher(Odometry, f"{ns}/odom", sensor(1000))
         self.det_pub = peer.publisher(ObservationRangeBearing, f"{ns}/landmark_detections",
-                                      qos_reliable(1000))
+                                      sensor(1000))
         self.pose = peer.record(PoseWithCovarianceStamped, f"{ns}/slam/pose", qos_reliable(1000))
         self.state = peer.record(SlamState, f"{ns}/slam/state", qos_reliable(1000))
         self.tf = peer.record(TFMessage, "/tf", qos_reliable(100))

@@ -9,6 +9,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 
 from conftest import CONFIG_DIR, known_issue, wait_until
 from feeder import T0_NS, Feed, World, odom_msg, scan_msg
@@ -20,9 +21,11 @@ START = (0.5, -0.5, 0.2)                          # true start in map
 STEPS = 200                                       # 20 s at 10 Hz, 39 scans
 
 
-def start_slam(launcher, *params):
+def start_slam(launcher, *params, ns=None):
     ros_args = ["--params-file", CONFIG_DIR / "slam_node.yaml",
                 "-p", "initial_pose:=[%r,%r,%r]" % START]
+    if ns:
+        ros_args += ["-r", f"__ns:={ns}"]
     for p in params:
         ros_args += ["-p", p]
     return launcher.start("slam_node", ros_args=ros_args)
@@ -52,10 +55,10 @@ def handshake(feed, launcher, world, ids=True):
         15, "slam/state with landmarks at t0 (the first scan)", on_timeout=launcher.describe)
 
 
-def run_feed(peer, launcher, world, ids=True, extra=None):
+def run_feed(peer, launcher, world, ids=True, extra=None, ns="", best_effort=False):
     """Publishes the world's events (odometry in the odom frame) and waits for the estimate
     at the final stamp. `extra(k, ev, feed)` may publish more after event k."""
-    feed = Feed(peer)
+    feed = Feed(peer, ns, best_effort)
     feed.wait_matched(launcher)
     handshake(feed, launcher, world, ids)
     events = world.events(STEPS, ids=ids)
@@ -163,6 +166,57 @@ def test_unknown_ids_nearest_neighbour(peer, launcher):
         used.add(j)
     check_map_to_odom(feed, final)
     assert slam.alive()
+
+
+def test_best_effort_publishers_give_the_reliable_estimate(peer, launcher):
+    """A `SensorDataQoS` driver (best-effort odometry and detections) feeds slam_node with its
+    shipped input_reliability (best_effort); the same data published reliable into a slam_node
+    with `input_reliability:=reliable` must give the same estimate."""
+    world = World(start=START)
+    out = {}
+    for ns, best_effort in (("/sensor_qos", True), ("/reliable", False)):
+        extra = [] if best_effort else ["input_reliability:=reliable"]
+        start_slam(launcher, *extra, ns=ns)
+        feed, final = run_feed(peer, launcher, world, ns=ns, best_effort=best_effort)
+        out[ns] = (final,) + final_msgs(feed, final)
+        missing = ({ev[1] for ev in world.events(STEPS) if ev[0] == "odom"}
+                   - {stamp_ns(m.header.stamp) for m in feed.pose.msgs})
+        assert not missing, f"{ns}: no slam/pose at {len(missing)} odometry stamps"
+    (f_be, state_be, pose_be), (f_rel, state_rel, pose_rel) = out["/sensor_qos"], out["/reliable"]
+    assert f_be == f_rel
+    check_pose(world, pose_be, f_be)
+    # The pose at the final stamp, and the map (landmarks change only with scans, and both
+    # states are newer than the last one).
+    for a, b, what in ((pose_be.pose.pose.position.x, pose_rel.pose.pose.position.x, "x"),
+                       (pose_be.pose.pose.position.y, pose_rel.pose.pose.position.y, "y")):
+        assert a == pytest.approx(b, rel=1e-12, abs=1e-12), what
+    assert np.allclose(pose_be.pose.covariance, pose_rel.pose.covariance, rtol=1e-12, atol=1e-15)
+    assert list(state_be.landmark_ids) == list(state_rel.landmark_ids)
+    assert np.allclose(state_be.mean[3:], state_rel.mean[3:], rtol=1e-12, atol=1e-12)
+
+
+def test_reliable_input_names_a_best_effort_publisher(peer, launcher):
+    """With `input_reliability:=reliable`, best-effort publishers cannot match: slam_node says
+    so once per publisher on /rosout, with the parameter that fixes it."""
+    start_slam(launcher, "input_reliability:=reliable")
+    feed = Feed(peer, best_effort=True)
+
+    def warnings():
+        return [m.msg for m in feed.rosout.msgs
+                if m.level >= 30 and m.name.split(".")[-1] == "slam_node"
+                and "cannot match" in m.msg]
+
+    def about(topic):
+        return [w for w in warnings() if w.startswith(f"{topic}: a publisher (best effort")]
+
+    wait_until(lambda: launcher.assert_alive() or (about("/odom") and about(
+        "/landmark_detections")), 20, "a QoS warning about each best-effort publisher",
+        on_timeout=lambda: "\n".join(warnings()) or launcher.describe())
+    for topic in ("/odom", "/landmark_detections"):
+        assert "Set input_reliability: best_effort" in about(topic)[0], about(topic)[0]
+    assert feed.odom_pub.get_subscription_count() == 0
+    time.sleep(3.0)  # three more discovery checks
+    assert len(about("/odom")) == 1 and len(about("/landmark_detections")) == 1, warnings()
 
 
 @known_issue("a sample that an rclpy (Fast DDS) publisher sends right after it has matched "

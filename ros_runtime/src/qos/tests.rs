@@ -14,6 +14,8 @@ fn presets() {
     assert_eq!(parts(&default_qos()), (true, false, 10));
     assert_eq!(parts(&sensor_reliable(200)), (true, false, 200));
     assert_eq!(parts(&sensor_reliable(0)), (true, false, 1));
+    assert_eq!(parts(&sensor_input(true, 50)), (true, false, 50));
+    assert_eq!(parts(&sensor_input(false, 0)), (false, false, 1));
     assert_eq!(parts(&latched()), (true, true, 1));
     assert_eq!(parts(&clock()), (false, false, 1));
     assert_eq!(parts(&tf()), (true, false, 100));

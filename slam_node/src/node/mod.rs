@@ -17,8 +17,8 @@
 //!
 //! | topic | type | direction | QoS |
 //! |---|---|---|---|
-//! | `odom` | `nav_msgs/msg/Odometry` | in | reliable, volatile, keep last `odom_qos_depth` (1000) |
-//! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | reliable, volatile, keep last `detections_qos_depth` (100) |
+//! | `odom` | `nav_msgs/msg/Odometry` | in | `input_reliability` (best effort by default: matches best-effort and reliable publishers), volatile, keep last `odom_qos_depth` (1000) |
+//! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | `input_reliability`, volatile, keep last `detections_qos_depth` (100) |
 //! | `/clock` | `rosgraph_msgs/msg/Clock` | in, only with `use_sim_time` | best effort, keep last 1 |
 //! | `slam/pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | out, once per odometry stamp with the final estimate at it (see `Core::pose_due`) | reliable, volatile, keep last 1000 |
 //! | `slam/path` | `nav_msgs/msg/Path` | out, ≤ `path_publish_rate_hz` | reliable, volatile, keep last 10 |

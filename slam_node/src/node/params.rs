@@ -12,6 +12,25 @@ use ros_runtime::{ParamError, ParamOrigin, Params, RosArgs};
 use super::input_queue::OdometrySource;
 use crate::config::{FilterConfig, ObservationNoiseStd};
 
+/// Reliability of the `odom` and `landmark_detections` subscriptions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputReliability {
+    /// Matches best-effort publishers (`SensorDataQoS` drivers, their bags replayed) and
+    /// reliable ones alike; what the network drops is lost.
+    BestEffort,
+    /// Matches reliable publishers only, and loses nothing they deliver: for deterministic
+    /// replays and tests.
+    Reliable,
+}
+
+impl InputReliability {
+    /// Whether the subscriptions are reliable.
+    pub fn is_reliable(self) -> bool {
+        self == InputReliability::Reliable
+    }
+}
+
 /// The node's own parameters (everything except the filter's keys and `use_sim_time`).
 /// See the README's parameter table; each field's documentation is its entry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,9 +80,12 @@ pub struct NodeParams {
     /// applied with motion compensation if it is at most this far (s, in stamps) behind the
     /// last odometry, dropped otherwise.
     pub max_detection_latency_s: f64,
-    /// History depth of the `odom` subscription (reliable, volatile).
+    /// `best_effort` (matches every publisher) or `reliable` (matches reliable publishers
+    /// only) for the `odom` and `landmark_detections` subscriptions.
+    pub input_reliability: InputReliability,
+    /// History depth of the `odom` subscription (volatile).
     pub odom_qos_depth: usize,
-    /// History depth of the `landmark_detections` subscription (reliable, volatile).
+    /// History depth of the `landmark_detections` subscription (volatile).
     pub detections_qos_depth: usize,
     /// Period (s) of the `info` line with the input counters (only when they changed);
     /// 0 = never.
@@ -94,6 +116,7 @@ impl Default for NodeParams {
             max_pending_detections: 100,
             max_detection_wait_s: 1.0,
             max_detection_latency_s: 1.0,
+            input_reliability: InputReliability::BestEffort,
             odom_qos_depth: 1000,
             detections_qos_depth: 100,
             diagnostics_period_s: 10.0,

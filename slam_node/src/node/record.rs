@@ -27,15 +27,24 @@ pub(super) struct NodeRecorder {
 
 impl NodeRecorder {
     /// Creates the bag `dir` with the node's resolved topics and the QoS it uses for them
-    /// (`input_depths`: odometry and detections history depths).
+    /// (`input_depths`: odometry and detections history depths, `input_reliable`: their
+    /// reliability).
     pub(super) fn create(
         dir: &Path,
         t: &SlamNodeTopics,
         input_depths: (usize, usize),
+        input_reliable: bool,
         publish_tf: bool,
     ) -> Result<NodeRecorder, BagError> {
         let mut w = BagWriter::create(dir, WriterOptions::default())?;
         let latched = QosProfile::reliable(1).transient_local();
+        let input = |depth: usize| {
+            if input_reliable {
+                QosProfile::reliable(depth as u32)
+            } else {
+                QosProfile::best_effort(depth as u32)
+            }
+        };
         let mut ids = HashMap::new();
         let mut add = |w: &mut BagWriter, name: &str, type_name: String, qos: QosProfile| {
             w.add_topic(name, &type_name, &[qos])
@@ -45,13 +54,13 @@ impl NodeRecorder {
             &mut w,
             &t.odom,
             Odometry::ros_type_name(),
-            QosProfile::reliable(input_depths.0 as u32),
+            input(input_depths.0),
         )?;
         add(
             &mut w,
             &t.detections,
             ObservationRangeBearing::ros_type_name(),
-            QosProfile::reliable(input_depths.1 as u32),
+            input(input_depths.1),
         )?;
         add(
             &mut w,

@@ -15,6 +15,7 @@ use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
 use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::MarkerArray;
+use ros_runtime::qos::compat::QosWatch;
 use ros_runtime::{clock, pubsub, qos, RateLimitedLog, RosClock, Rosout, RuntimeError};
 
 use super::core::Core;
@@ -72,26 +73,31 @@ pub async fn run_slam_node(
     let clock = RosClock::new(settings.use_sim_time);
     let clock_task = clock::spawn_clock_follower(&mut node, &clock)?;
 
-    let (odom_sub, odom_topic) = pubsub::create_subscription::<Odometry>(
-        &mut node,
-        args,
-        topics::ODOM,
-        &qos::sensor_reliable(n.odom_qos_depth),
-    )?;
+    let reliable_input = n.input_reliability.is_reliable();
+    let odom_qos = qos::sensor_input(reliable_input, n.odom_qos_depth);
+    let det_qos = qos::sensor_input(reliable_input, n.detections_qos_depth);
+    let (odom_sub, odom_topic) =
+        pubsub::create_subscription::<Odometry>(&mut node, args, topics::ODOM, &odom_qos)?;
     let (det_sub, det_topic) = pubsub::create_subscription::<ObservationRangeBearing>(
         &mut node,
         args,
         topics::DETECTIONS,
-        &qos::sensor_reliable(n.detections_qos_depth),
+        &det_qos,
     )?;
+    let (pose_qos, path_qos, tf_qos, associations_qos) = (
+        qos::sensor_reliable(1000),
+        qos::default_qos(),
+        qos::tf(),
+        qos::sensor_reliable(1000),
+    );
     let (pose, pose_topic) = pubsub::create_publisher::<PoseWithCovarianceStamped>(
         &mut node,
         args,
         topics::POSE,
-        &qos::sensor_reliable(1000),
+        &pose_qos,
     )?;
     let (path, path_topic) =
-        pubsub::create_publisher::<Path>(&mut node, args, topics::PATH, &qos::default_qos())?;
+        pubsub::create_publisher::<Path>(&mut node, args, topics::PATH, &path_qos)?;
     let (landmarks, landmarks_topic) = pubsub::create_publisher::<MarkerArray>(
         &mut node,
         args,
@@ -101,12 +107,12 @@ pub async fn run_slam_node(
     let (state, state_topic) =
         pubsub::create_publisher::<SlamState>(&mut node, args, topics::STATE, &qos::latched())?;
     let (tf, tf_topic) =
-        pubsub::create_publisher::<TFMessage>(&mut node, args, topics::TF, &qos::tf())?;
+        pubsub::create_publisher::<TFMessage>(&mut node, args, topics::TF, &tf_qos)?;
     let (associations, associations_topic) = pubsub::create_publisher::<Associations>(
         &mut node,
         args,
         topics::ASSOCIATIONS,
-        &qos::sensor_reliable(1000),
+        &associations_qos,
     )?;
     let topics = SlamNodeTopics {
         odom: odom_topic,
@@ -119,6 +125,26 @@ pub async fn run_slam_node(
         associations: associations_topic,
     };
 
+    // What a mismatched peer must change: on the inputs, this node's parameter; on the
+    // volatile outputs, the subscriber (they keep no history for late joiners).
+    let mut qos_watch = QosWatch::new();
+    let input_hint = if reliable_input {
+        "Set input_reliability: best_effort on this node to take it."
+    } else {
+        ""
+    };
+    qos_watch.subscription(&topics.odom, &odom_qos, input_hint);
+    qos_watch.subscription(&topics.detections, &det_qos, input_hint);
+    let volatile_hint = "Subscribe volatile: this topic keeps no history for late joiners.";
+    for (topic, q) in [
+        (&topics.pose, &pose_qos),
+        (&topics.path, &path_qos),
+        (&topics.tf, &tf_qos),
+        (&topics.associations, &associations_qos),
+    ] {
+        qos_watch.publication(topic, q, volatile_hint);
+    }
+
     let recorder = if n.record_bag.is_empty() {
         None
     } else {
@@ -127,6 +153,7 @@ pub async fn run_slam_node(
                 std::path::Path::new(&n.record_bag),
                 &topics,
                 (n.odom_qos_depth, n.detections_qos_depth),
+                reliable_input,
                 n.publish_tf,
             )
             .map_err(|e| RuntimeError::Node {
@@ -191,6 +218,9 @@ pub async fn run_slam_node(
         base_progress,
         published_state_ns: None,
         recorder,
+        qos_watch,
+        participant: context.domain_participant(),
+        last_qos_check: None,
     };
     shell.report_progress();
 

@@ -12,6 +12,8 @@ use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::nav_msgs::Path;
 use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::MarkerArray;
+use ros2_client::dds::rustdds::DomainParticipant;
+use ros_runtime::qos::compat::QosWatch;
 use ros_runtime::{RateLimitedLog, RosClock, Rosout};
 
 use super::core::Core;
@@ -72,7 +74,14 @@ pub(super) struct Shell<'a> {
     pub(super) published_state_ns: Option<i64>,
     /// `record_bag`: what the node receives and publishes.
     pub(super) recorder: Option<NodeRecorder>,
+    /// The endpoints whose discovered peers are checked for QoS mismatches.
+    pub(super) qos_watch: QosWatch,
+    pub(super) participant: DomainParticipant,
+    pub(super) last_qos_check: Option<Instant>,
 }
+
+/// How often discovery is checked for peers whose QoS cannot match.
+const QOS_CHECK_PERIOD: Duration = Duration::from_secs(1);
 
 impl Shell<'_> {
     /// Records `msg` on the topic `which` picks, when recording.
@@ -182,7 +191,22 @@ impl Shell<'_> {
         }
     }
 
+    /// Warns once about each discovered peer whose QoS keeps it from matching.
+    pub(super) fn check_qos(&mut self) {
+        if self
+            .last_qos_check
+            .is_some_and(|t| t.elapsed() < QOS_CHECK_PERIOD)
+        {
+            return;
+        }
+        self.last_qos_check = Some(Instant::now());
+        for w in self.qos_watch.check(&self.participant) {
+            self.rosout.warn(&w);
+        }
+    }
+
     pub(super) fn diagnostics(&mut self) {
+        self.check_qos();
         let Some(period) = self.diag_period else {
             return;
         };
