@@ -24,10 +24,11 @@ pub mod nav_msgs;
 pub mod rosgraph_msgs;
 pub mod sensor_msgs;
 pub mod std_msgs;
+pub mod std_srvs;
 pub mod tf2_msgs;
 pub mod visualization_msgs;
 
 mod ros_message;
 
 pub use cdr::{from_cdr, to_cdr, CdrError};
-pub use ros_message::{create_topic, RosMessage};
+pub use ros_message::{create_topic, RosMessage, RosService};

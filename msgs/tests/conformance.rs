@@ -25,6 +25,7 @@ use msgs::{
     rosgraph_msgs::Clock,
     sensor_msgs::CompressedImage,
     std_msgs::{ColorRGBA, Header},
+    std_srvs::{TriggerRequest, TriggerResponse},
     tf2_msgs::TFMessage,
     to_cdr,
     visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate},
@@ -181,8 +182,16 @@ fn vectors_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/vectors")
 }
 
-/// Reads a vector file: its `# type:` line and its bytes.
-fn read_vector(case: &str) -> (String, Vec<u8>) {
+/// A vector file: its `# type:` line, its bytes, and the indices its `# uninitialized:`
+/// line lists (bytes rclpy left unwritten, e.g. the padding of a payload to 4 bytes).
+struct Vector {
+    ros_type: String,
+    bytes: Vec<u8>,
+    uninitialized: Vec<usize>,
+}
+
+/// Reads a vector file.
+fn read_vector(case: &str) -> Vector {
     let path = vectors_dir().join(format!("{case}.hex"));
     let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let ros_type = text
@@ -190,6 +199,11 @@ fn read_vector(case: &str) -> (String, Vec<u8>) {
         .find_map(|l| l.strip_prefix("# type: "))
         .unwrap_or_else(|| panic!("{case}: no '# type:' line"))
         .to_string();
+    let uninitialized = text
+        .lines()
+        .find_map(|l| l.strip_prefix("# uninitialized:"))
+        .map(|l| l.split_whitespace().map(|k| k.parse().unwrap()).collect())
+        .unwrap_or_default();
     let hex: String = text
         .lines()
         .filter(|l| !l.starts_with('#'))
@@ -199,16 +213,27 @@ fn read_vector(case: &str) -> (String, Vec<u8>) {
         .chunks(2)
         .map(|p| u8::from_str_radix(std::str::from_utf8(p).unwrap(), 16).unwrap())
         .collect();
-    (ros_type, bytes)
+    Vector {
+        ros_type,
+        bytes,
+        uninitialized,
+    }
 }
 
 fn check<T>(case: &str, value: &T)
 where
     T: RosMessage + Serialize + DeserializeOwned + PartialEq + Debug,
 {
-    let (ros_type, expected) = read_vector(case);
-    assert_eq!(T::ros_type_name(), ros_type, "{case}: type name");
+    let v = read_vector(case);
+    assert_eq!(T::ros_type_name(), v.ros_type, "{case}: type name");
     let ours = to_cdr(value).expect("serialize");
+    // rclpy pads some payloads to a multiple of 4 with unwritten bytes; ros2-client does not
+    // (the RTPS submessage is padded anyway). Only such a tail may be missing from ours.
+    let mut expected = v.bytes.clone();
+    let tail = ours.len()..expected.len();
+    if tail.len() <= 3 && tail.clone().all(|k| v.uninitialized.contains(&k)) {
+        expected.truncate(ours.len());
+    }
     if let Some(k) = (0..ours.len().max(expected.len())).find(|&k| ours.get(k) != expected.get(k)) {
         panic!(
             "{case}: first difference at byte {k} (ours {} bytes, rclpy {} bytes)\n ours: {:02x?}\nrclpy: {:02x?}",
@@ -218,7 +243,7 @@ where
             &expected[k.saturating_sub(8)..(k + 8).min(expected.len())],
         );
     }
-    let back: T = from_cdr(&expected).expect("deserialize");
+    let back: T = from_cdr(&v.bytes).expect("deserialize");
     assert_eq!(&back, value, "{case}: deserialized value");
 }
 
@@ -329,6 +354,12 @@ cases! {
         innovation_log_det: f(615),
     };
     ekf_slam_msgs__Associations__default => Associations::default();
+    std_srvs__Trigger_Request => TriggerRequest::default();
+    std_srvs__Trigger_Response => TriggerResponse {
+        success: true,
+        message: "Repère ① – reset".into(),
+    };
+    std_srvs__Trigger_Response__failure => TriggerResponse::default();
 }
 
 /// Every vector file has a case here (and so nothing rclpy produced goes unchecked).

@@ -1,4 +1,5 @@
-//! Creating publishers/subscriptions with ROS 2 name resolution, and waiting for matches.
+//! Creating publishers, subscriptions and service servers with ROS 2 name resolution, and
+//! waiting for matches.
 //!
 //! With reliable + volatile QoS, samples published before the subscriber has matched are
 //! simply not delivered. Publishers of one-shot or start-up data should either use a
@@ -11,13 +12,13 @@
 
 use std::time::Duration;
 
-use ros2_client::{Node, Publisher, QosProfile, Subscription};
+use ros2_client::{Node, Publisher, QosProfile, Server, ServiceMapping, Subscription};
 use serde::{de::DeserializeOwned, Serialize};
 
 use crate::names::{to_ros2_name, NodeIdentity};
 use crate::ros_args::RosArgs;
 use crate::RuntimeError;
-use msgs::RosMessage;
+use msgs::{RosMessage, RosService};
 
 /// How often a wait re-checks the match state even without a discovery event (ros2-client
 /// delivers discovery events through a small bounded channel that can drop events).
@@ -93,6 +94,36 @@ pub fn create_subscription<M: RosMessage + DeserializeOwned + 'static>(
     let resolved = args.resolve_topic(&node_identity(node), topic)?;
     let s = create_subscription_absolute(node, &resolved, qos)?;
     Ok((s, resolved))
+}
+
+/// The server of the service type `S`.
+pub type ServerOf<S> = Server<<S as RosService>::Request, <S as RosService>::Response>;
+
+/// Resolves the service name `service` for `node` (namespace, `~`, remaps from `args`) and
+/// creates its server, with the request-reply mapping rmw_fastrtps and rmw_connextdds use
+/// ("enhanced") and `rmw_qos_profile_services_default` (reliable, volatile, keep last 10).
+/// Returns the resolved name too.
+pub fn create_server<S: RosService>(
+    node: &mut Node,
+    args: &RosArgs,
+    service: &str,
+) -> Result<(ServerOf<S>, String), RuntimeError> {
+    let resolved = args.resolve_topic(&node_identity(node), service)?;
+    let name = to_ros2_name(&resolved)?;
+    let qos = crate::qos::default_qos();
+    let server = node
+        .create_server(
+            ServiceMapping::Enhanced,
+            &name,
+            &S::type_name(),
+            qos.clone(),
+            qos,
+        )
+        .map_err(create_error(format!(
+            "creating the service {resolved} ({})",
+            S::ros_type_name()
+        )))?;
+    Ok((server, resolved))
 }
 
 async fn wait_matched<F, Fut>(

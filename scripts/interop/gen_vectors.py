@@ -73,6 +73,7 @@ def cases():
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import CompressedImage
     from std_msgs.msg import ColorRGBA, Header
+    from std_srvs.srv import Trigger
     from tf2_msgs.msg import TFMessage
     from visualization_msgs.msg import Marker, MarkerArray, MeshFile, UVCoordinate
 
@@ -205,6 +206,9 @@ def cases():
             confirmed_ids=[n(610)], removed_ids=[n(611), n(612)],
             nis_dof=u(613), nis=f(614), innovation_log_det=f(615)),
         "ekf_slam_msgs__Associations__default": Associations(),
+        "std_srvs__Trigger_Request": Trigger.Request(),
+        "std_srvs__Trigger_Response": Trigger.Response(success=True, message="Repère ① – reset"),
+        "std_srvs__Trigger_Response__failure": Trigger.Response(success=False, message=""),
     }
 
 
@@ -214,8 +218,8 @@ def child():
     from rclpy.serialization import serialize_message
     out = {}
     for name, msg in cases().items():
-        pkg = type(msg).__module__.split(".")[0]
-        out[name] = [f"{pkg}/msg/{type(msg).__name__}", serialize_message(msg).hex()]
+        pkg, kind = type(msg).__module__.split(".")[:2]  # kind: msg, or srv for a service part
+        out[name] = [f"{pkg}/{kind}/{type(msg).__name__}", serialize_message(msg).hex()]
     json.dump(out, sys.stdout)
 
 

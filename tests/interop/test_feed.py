@@ -28,7 +28,8 @@ def start_slam(launcher, *params, ns=None):
         ros_args += ["-r", f"__ns:={ns}"]
     for p in params:
         ros_args += ["-p", p]
-    return launcher.start("slam_node", ros_args=ros_args)
+    return launcher.start("slam_node", ros_args=ros_args,
+                          name="slam_node" + (ns or "").replace("/", "_"))
 
 
 def odom_pose(map_pose):
@@ -44,6 +45,11 @@ def handshake(feed, launcher, world, ids=True):
     (see test_first_samples_after_match_are_not_delayed); with the time origin and the first
     map confirmed, the rest of the feed can be published at full speed."""
     pose = world.pose_at(0.0)
+    # Fast DDS reports the match as soon as it has matched slam_node's reader; slam_node
+    # (RustDDS) matches the writer a moment later and drops what arrives before. A reliable
+    # subscription gets it again at the next heartbeat, a best-effort one (the shipped
+    # input_reliability) never does: give slam_node's discovery a moment first.
+    time.sleep(1.0)
     feed.publish("odom", odom_msg(T0_NS, odom_pose(pose), world.v_mps, world.omega_radps))
     wait_until(lambda: launcher.assert_alive() or any(
         stamp_ns(m.header.stamp) == T0_NS for m in feed.pose.msgs), 15,
@@ -171,28 +177,29 @@ def test_unknown_ids_nearest_neighbour(peer, launcher):
 def test_best_effort_publishers_give_the_reliable_estimate(peer, launcher):
     """A `SensorDataQoS` driver (best-effort odometry and detections) feeds slam_node with its
     shipped input_reliability (best_effort); the same data published reliable into a slam_node
-    with `input_reliability:=reliable` must give the same estimate."""
+    with `input_reliability:=reliable` must give the same estimate.
+
+    Compared on slam/state after the last scan (`map_publish_rate_hz:=0`: a state after
+    every scan): when a prediction-only slam/pose goes out depends on wall-clock settling,
+    the estimate after a scan does not."""
     world = World(start=START)
     out = {}
     for ns, best_effort in (("/sensor_qos", True), ("/reliable", False)):
         extra = [] if best_effort else ["input_reliability:=reliable"]
-        start_slam(launcher, *extra, ns=ns)
+        start_slam(launcher, "map_publish_rate_hz:=0", *extra, ns=ns)
         feed, final = run_feed(peer, launcher, world, ns=ns, best_effort=best_effort)
-        out[ns] = (final,) + final_msgs(feed, final)
         missing = ({ev[1] for ev in world.events(STEPS) if ev[0] == "odom"}
                    - {stamp_ns(m.header.stamp) for m in feed.pose.msgs})
         assert not missing, f"{ns}: no slam/pose at {len(missing)} odometry stamps"
-    (f_be, state_be, pose_be), (f_rel, state_rel, pose_rel) = out["/sensor_qos"], out["/reliable"]
-    assert f_be == f_rel
-    check_pose(world, pose_be, f_be)
-    # The pose at the final stamp, and the map (landmarks change only with scans, and both
-    # states are newer than the last one).
-    for a, b, what in ((pose_be.pose.pose.position.x, pose_rel.pose.pose.position.x, "x"),
-                       (pose_be.pose.pose.position.y, pose_rel.pose.pose.position.y, "y")):
-        assert a == pytest.approx(b, rel=1e-12, abs=1e-12), what
-    assert np.allclose(pose_be.pose.covariance, pose_rel.pose.covariance, rtol=1e-12, atol=1e-15)
-    assert list(state_be.landmark_ids) == list(state_rel.landmark_ids)
-    assert np.allclose(state_be.mean[3:], state_rel.mean[3:], rtol=1e-12, atol=1e-12)
+        check_pose(world, final_msgs(feed, final)[1], final)
+        out[ns] = {stamp_ns(m.header.stamp): m for m in feed.state.msgs}
+    be, rel = out["/sensor_qos"], out["/reliable"]
+    last = max(set(be) & set(rel))
+    assert last >= max(ev[1] for ev in world.events(STEPS) if ev[0] == "scan")
+    a, b = be[last], rel[last]
+    assert list(a.landmark_ids) == list(b.landmark_ids) and len(a.landmark_ids) > 0
+    assert np.allclose(a.mean, b.mean, rtol=1e-12, atol=1e-12), (a.mean, b.mean)
+    assert np.allclose(a.covariance, b.covariance, rtol=1e-12, atol=1e-15)
 
 
 def test_reliable_input_names_a_best_effort_publisher(peer, launcher):

@@ -67,6 +67,19 @@ pub(crate) struct Core {
     events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
     /// `slam/associations` of the scans applied since the last `take_associations`.
     associations: Vec<Associations>,
+    /// Detections are ignored (counted) while paused; odometry still moves the estimate.
+    pub paused: bool,
+}
+
+fn queue_config(settings: &SlamNodeSettings) -> QueueConfig {
+    let n = &settings.node;
+    QueueConfig {
+        source: n.odometry_source,
+        model: settings.filter.motion_model,
+        max_pending: n.max_pending_detections,
+        max_wait_s: n.max_detection_wait_s,
+        max_latency_s: n.max_detection_latency_s,
+    }
 }
 
 impl Core {
@@ -76,13 +89,7 @@ impl Core {
     ) -> Result<Core, FilterError> {
         let n = &settings.node;
         let filter = EkfSlam::new(&settings.filter, n.initial_pose)?;
-        let queue = InputQueue::new(QueueConfig {
-            source: n.odometry_source,
-            model: settings.filter.motion_model,
-            max_pending: n.max_pending_detections,
-            max_wait_s: n.max_detection_wait_s,
-            max_latency_s: n.max_detection_latency_s,
-        });
+        let queue = InputQueue::new(queue_config(&settings));
         let check = DetectionCheck {
             base_frame: n.base_frame.clone(),
             max_detections: n.max_detections_per_message,
@@ -111,7 +118,55 @@ impl Core {
             warnings: Vec::new(),
             events,
             associations: Vec::new(),
+            paused: false,
         })
+    }
+
+    /// Starts over: an empty map at `initial_pose`, and the next odometry sets the time
+    /// origin again (no prediction across the reset). Counters keep counting, and no stamp
+    /// already published goes out again. Returns what was cleared.
+    pub fn reset(&mut self) -> Result<String, String> {
+        let filter = EkfSlam::new(&self.settings.filter, self.settings.node.initial_pose)
+            .map_err(|e| format!("reset failed, the estimate is unchanged: {e}"))?;
+        let landmarks = self.filter.landmark_count();
+        let pending = self.queue.pending();
+        self.filter = filter;
+        self.queue = InputQueue::new(queue_config(&self.settings));
+        self.path = PathBuffer::new(self.settings.node.path_max_length);
+        self.nis_test = None;
+        self.scan_at_ns = None;
+        self.pose_pending_since_s = None;
+        self.associations.clear();
+        self.pose_dirty = true;
+        self.path_dirty = true;
+        self.markers_dirty = true;
+        self.state_dirty = true;
+        Ok(format!(
+            "reset: {landmarks} landmarks and {pending} pending detection messages cleared; \
+             the estimate restarts at initial_pose {:?} with the next odometry",
+            self.settings.node.initial_pose
+        ))
+    }
+
+    /// Pauses (`true`) or resumes mapping: while paused, detection messages are counted and
+    /// ignored, and odometry keeps the pose estimate going.
+    pub fn set_paused(&mut self, paused: bool) -> Result<String, String> {
+        match (self.paused, paused) {
+            (true, true) => Err("already paused".into()),
+            (false, false) => Err("not paused".into()),
+            (false, true) => {
+                self.paused = true;
+                Ok(
+                    "paused: detections are ignored until resume; odometry still moves the \
+                    estimate"
+                        .into(),
+                )
+            }
+            (true, false) => {
+                self.paused = false;
+                Ok("resumed: detections are applied again".into())
+            }
+        }
     }
 
     fn drop_msg(&mut self, reason: DropReason, detail: String) {
@@ -168,6 +223,10 @@ impl Core {
     /// One detections message, received at `now_s` (monotonic seconds).
     pub fn on_detections(&mut self, msg: &ObservationRangeBearing, now_s: f64) {
         self.counters.detection_messages_received += 1;
+        if self.paused {
+            self.counters.ignored_while_paused += 1;
+            return;
+        }
         let converted = match convert::detections_from_msg(msg, &self.check) {
             Ok(c) => c,
             Err(reason) => {

@@ -134,6 +134,8 @@ pub struct Counters {
     pub sensor_noise_fallbacks: u64,
     /// Prediction steps run (one odometry interval may be split at detection stamps).
     pub predictions: u64,
+    /// Detection messages ignored because mapping was paused (`~/pause`).
+    pub ignored_while_paused: u64,
     /// Drops per reason (messages for whole-message reasons, detections otherwise).
     pub dropped: BTreeMap<DropReason, u64>,
 }
@@ -177,6 +179,12 @@ impl Counters {
             self.sensor_noise_fallbacks,
             self.predictions,
         );
+        if self.ignored_while_paused > 0 {
+            line.push_str(&format!(
+                ", {} detection messages ignored while paused",
+                self.ignored_while_paused
+            ));
+        }
         if self.dropped.is_empty() {
             line.push_str(", nothing dropped");
         } else {

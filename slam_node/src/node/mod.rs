@@ -33,6 +33,16 @@
 //! after the last change, and once more at shutdown, so their last sample is always the
 //! final estimate.
 //!
+//! # Services
+//!
+//! `~/pause`, `~/resume` and `~/reset` (`std_srvs/srv/Trigger`); see `services.rs`.
+//!
+//! # QoS mismatches
+//!
+//! Once a second the node checks the discovered peers of its topics and warns once per
+//! peer whose reliability or durability keeps it from matching
+//! (`ros_runtime::qos::compat`).
+//!
 //! # Bad input
 //!
 //! Every rejected message or detection is counted under a
@@ -77,6 +87,7 @@ mod options;
 pub mod params;
 mod record;
 mod run;
+mod services;
 mod shell;
 mod spawn;
 

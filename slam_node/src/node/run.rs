@@ -21,6 +21,7 @@ use ros_runtime::{clock, pubsub, qos, RateLimitedLog, RosClock, Rosout, RuntimeE
 use super::core::Core;
 use super::diagnostics::Counters;
 use super::record::NodeRecorder;
+use super::services::Services;
 use super::shell::{Outputs, Shell, Throttle};
 use super::{convert, params, topics};
 use super::{SlamNodeError, SlamNodeOptions, SlamNodeSummary, SlamNodeTopics, SlamProgress};
@@ -114,6 +115,7 @@ pub async fn run_slam_node(
         topics::ASSOCIATIONS,
         &associations_qos,
     )?;
+    let services = Services::create(&mut node, args)?;
     let topics = SlamNodeTopics {
         odom: odom_topic,
         detections: det_topic,
@@ -227,7 +229,8 @@ pub async fn run_slam_node(
     {
         let odom_stream = odom_sub.async_stream();
         let det_stream = det_sub.async_stream();
-        futures::pin_mut!(odom_stream, det_stream, shutdown);
+        let requests = services.requests();
+        futures::pin_mut!(odom_stream, det_stream, requests, shutdown);
         let mut tick = tokio::time::interval(Duration::from_millis(50));
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         loop {
@@ -255,6 +258,10 @@ pub async fn run_slam_node(
                         }
                         Err(e) => shell.core.on_undecodable(&topics.detections, format!("{e:?}")),
                     }
+                    shell.after_input();
+                }
+                Some(request) = requests.next() => {
+                    services.serve(request, &mut shell.core, &shell.rosout);
                     shell.after_input();
                 }
                 _ = tick.tick() => {
@@ -308,7 +315,7 @@ pub async fn run_slam_node(
     }
     drop(shell.out);
     drop(shell.rosout);
-    drop((odom_sub, det_sub));
+    drop((odom_sub, det_sub, services));
     let clean = ros_runtime::shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
     Ok(SlamNodeSummary {
         clean_shutdown: clean,

@@ -163,3 +163,65 @@ fn one_pose_per_stamp_carrying_the_correction() {
     assert_eq!(c.pose_output(t3).header.stamp, t3);
     assert!(!c.pose_due(t3, 14.0, true));
 }
+
+#[test]
+fn pause_ignores_detections_and_keeps_predicting_until_resume() {
+    let mut c = Core::new(settings(), None).unwrap();
+    c.on_odometry(&odom(0.0, 0.0));
+    c.on_odometry(&odom(0.5, 1.0));
+    c.on_detections(&dets(0.5, vec![(2.0, 0.1, 1)]), 0.0);
+    assert_eq!(c.filter.landmark_count(), 1);
+
+    assert!(c.set_paused(true).is_ok());
+    let again = c.set_paused(true).unwrap_err();
+    assert!(again.contains("already paused"), "{again}");
+    c.on_detections(&dets(0.5, vec![(3.0, -0.4, 2)]), 0.0);
+    c.on_odometry(&odom(1.0, 1.0));
+    assert_eq!(
+        c.filter.landmark_count(),
+        1,
+        "a paused node mapped a landmark"
+    );
+    assert_eq!(c.counters.ignored_while_paused, 1);
+    assert!(
+        (c.filter.pose()[0] - 1.0).abs() < 1e-9,
+        "odometry stopped while paused"
+    );
+    assert!(c
+        .counters
+        .summary_line()
+        .contains("1 detection messages ignored while paused"));
+
+    assert!(c.set_paused(false).is_ok());
+    assert!(c.set_paused(false).unwrap_err().contains("not paused"));
+    c.on_odometry(&odom(1.5, 1.0));
+    c.on_detections(&dets(1.5, vec![(3.0, -0.4, 2)]), 0.0);
+    c.on_odometry(&odom(2.0, 1.0));
+    assert_eq!(c.filter.landmark_count(), 2);
+}
+
+#[test]
+fn reset_starts_over_at_the_initial_pose_with_an_empty_map() {
+    let mut c = Core::new(settings(), None).unwrap();
+    c.on_odometry(&odom(0.0, 0.0));
+    c.on_odometry(&odom(0.5, 1.0));
+    c.on_detections(&dets(0.5, vec![(2.0, 0.1, 1), (3.0, -0.4, 2)]), 0.0);
+    c.on_odometry(&odom(1.0, 1.0));
+    let fresh = Core::new(settings(), None).unwrap().filter;
+
+    let said = c.reset().unwrap();
+    assert!(said.contains("2 landmarks"), "{said}");
+    assert_eq!(
+        (c.filter.mean(), c.filter.landmark_count()),
+        (fresh.mean(), 0)
+    );
+    assert!(c.state_dirty && c.markers_dirty && c.pose_dirty);
+    // The next odometry only sets the time origin: no prediction across the reset.
+    let predictions = c.counters.predictions;
+    c.on_odometry(&odom(5.0, 1.0));
+    assert_eq!(c.counters.predictions, predictions);
+    assert_eq!(c.filter.pose(), fresh.pose());
+    c.on_odometry(&odom(5.5, 1.0));
+    assert!((c.filter.pose()[0] - 0.5).abs() < 1e-9);
+    assert!(c.counters.odometry_accepted >= 5, "counters keep counting");
+}
