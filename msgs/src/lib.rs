@@ -17,6 +17,7 @@
 
 pub mod builtin_interfaces;
 pub mod cdr;
+pub mod diagnostic_msgs;
 pub mod ekf_slam_msgs;
 pub mod geometry_msgs;
 pub mod mrpt_msgs;

@@ -14,6 +14,7 @@ use std::{fmt::Debug, fs, path::PathBuf};
 
 use msgs::{
     builtin_interfaces::{Duration, Time},
+    diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
     ekf_slam_msgs::{Associations, EvaluationState, SlamState},
     from_cdr,
     geometry_msgs::{
@@ -165,6 +166,18 @@ fn marker(i: i32) -> Marker {
             data: b((i + 60) as u32, 7),
         },
         mesh_use_embedded_materials: true,
+    }
+}
+fn key_value(i: i32) -> KeyValue {
+    KeyValue::new(format!("key {}", n(i)), format!("value {} ü", n(i + 1)))
+}
+fn diagnostic_status(i: i32, level: u8, k: i32) -> DiagnosticStatus {
+    DiagnosticStatus {
+        level,
+        name: format!("slam_node: part {}", n(i)),
+        message: "Σ NIS 3.5 > 2.1".into(),
+        hardware_id: String::new(),
+        values: (0..k).map(|j| key_value(i + 1 + 2 * j)).collect(),
     }
 }
 fn single(i: i32) -> SingleRangeBearingObservation {
@@ -329,6 +342,18 @@ cases! {
         innovation_log_det: f(615),
     };
     ekf_slam_msgs__Associations__default => Associations::default();
+    diagnostic_msgs__KeyValue => key_value(700);
+    diagnostic_msgs__DiagnosticStatus => diagnostic_status(710, DiagnosticStatus::WARN, 3);
+    diagnostic_msgs__DiagnosticStatus__default => DiagnosticStatus::default();
+    diagnostic_msgs__DiagnosticArray => DiagnosticArray {
+        header: header(720, ""),
+        status: vec![
+            diagnostic_status(730, DiagnosticStatus::OK, 2),
+            diagnostic_status(740, DiagnosticStatus::ERROR, 0),
+            diagnostic_status(750, DiagnosticStatus::STALE, 1),
+        ],
+    };
+    diagnostic_msgs__DiagnosticArray__empty => DiagnosticArray { header: header(760, "base"), status: vec![] };
 }
 
 /// Every vector file has a case here (and so nothing rclpy produced goes unchecked).

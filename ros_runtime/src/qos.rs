@@ -95,6 +95,14 @@ pub fn tf_static_listener() -> QosProfile {
     transient_local(100)
 }
 
+/// `/diagnostics`: reliable, volatile, keep last 1 — diagnostic_updater's `Updater`
+/// publishes with `create_publisher<DiagnosticArray>(…, "/diagnostics", 1)`
+/// (diagnostic_updater/include/diagnostic_updater/diagnostic_updater.hpp): the default
+/// policies with depth 1.
+pub fn diagnostics() -> QosProfile {
+    keep_last(RELIABLE, Durability::Volatile, 1)
+}
+
 pub mod compat;
 
 #[cfg(test)]

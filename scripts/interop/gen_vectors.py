@@ -64,6 +64,7 @@ def b(i, k):
 # ----------------------------------------------------------------------------- builders
 def cases():
     from builtin_interfaces.msg import Duration, Time
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState
     from geometry_msgs.msg import (Point, Pose, PoseStamped, PoseWithCovariance,
                                    PoseWithCovarianceStamped, Quaternion, Transform,
@@ -141,6 +142,14 @@ def cases():
             mesh_file=MeshFile(filename="mesh.dae", data=b(i + 60, 7)),
             mesh_use_embedded_materials=True)
 
+    def key_value(i):
+        return KeyValue(key=f"key {n(i)}", value=f"value {n(i + 1)} ü")
+
+    def diagnostic_status(i, level, k):
+        return DiagnosticStatus(level=level, name=f"slam_node: part {n(i)}",
+                                message="Σ NIS 3.5 > 2.1", hardware_id="",
+                                values=[key_value(i + 1 + 2 * j) for j in range(k)])
+
     def single(i):
         return SingleRangeBearingObservation(range=f(i), yaw=f(i + 1), pitch=f(i + 2), id=n(i))
 
@@ -205,6 +214,16 @@ def cases():
             confirmed_ids=[n(610)], removed_ids=[n(611), n(612)],
             nis_dof=u(613), nis=f(614), innovation_log_det=f(615)),
         "ekf_slam_msgs__Associations__default": Associations(),
+        "diagnostic_msgs__KeyValue": key_value(700),
+        "diagnostic_msgs__DiagnosticStatus": diagnostic_status(710, DiagnosticStatus.WARN, 3),
+        "diagnostic_msgs__DiagnosticStatus__default": DiagnosticStatus(),
+        "diagnostic_msgs__DiagnosticArray": DiagnosticArray(
+            header=header(720, ""),
+            status=[diagnostic_status(730, DiagnosticStatus.OK, 2),
+                    diagnostic_status(740, DiagnosticStatus.ERROR, 0),
+                    diagnostic_status(750, DiagnosticStatus.STALE, 1)]),
+        "diagnostic_msgs__DiagnosticArray__empty": DiagnosticArray(header=header(760, "base"),
+                                                                   status=[]),
     }
 
 

@@ -9,6 +9,7 @@
 //! Each test uses its own DDS domain and loopback-only participants.
 
 use msgs::builtin_interfaces::Time;
+use msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
 use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::{Pose, PoseWithCovarianceStamped};
 use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
@@ -18,8 +19,8 @@ use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::{Marker, MarkerArray};
 use ros2_client::{Publisher, Subscription};
 use ros_runtime::dds_test_support::{
-    localhost_context, next_message, require_private_netns, wait_progress, wait_publisher,
-    wait_subscriber, TestNode,
+    localhost_context, next_message, read_until, require_private_netns, wait_progress,
+    wait_publisher, wait_subscriber, TestNode,
 };
 use ros_runtime::{pubsub, qos, RosArgs};
 use slam_math::angle::wrap_angle;
@@ -374,17 +375,20 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
             "slam/pose:=/foo/pose",
             "-p",
             "odometry_source:=pose_delta",
+            "-p",
+            "diagnostics_rate_hz:=10.0",
         ],
     );
     wait_progress(&mut running.progress, |p| p.ready).await;
     let topics = running.progress.borrow().topics.clone();
     assert_eq!(topics.pose, "/foo/pose");
+    assert_eq!(topics.diagnostics, "/diagnostics");
     assert_eq!(topics.odom, "/robot1/odom");
     assert_eq!(topics.state, "/robot1/slam/state");
 
     let ctx = localhost_context(domain);
     let Feeder {
-        node: feeder,
+        node: mut feeder,
         odom: odom_pub,
         detections: det_pub,
         pose: pose_sub,
@@ -395,6 +399,13 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
         100,
     )
     .await;
+    let diag_sub = pubsub::create_subscription_absolute::<DiagnosticArray>(
+        &mut feeder,
+        "/diagnostics",
+        &qos::sensor_reliable(100),
+    )
+    .unwrap();
+    wait_publisher(&feeder, &diag_sub, "/diagnostics").await;
 
     let poses = truth(3);
     odom_pub.async_publish(odometry(0, poses[0])).await.unwrap();
@@ -431,6 +442,70 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
     assert_eq!(c.detection_messages_applied, 1);
     assert_eq!(c.detections_applied, 2);
 
+    // `/diagnostics` counts the same drops: WARN in the window of the last one, OK once
+    // nothing more is dropped, with the same totals; the odometry has stopped meanwhile.
+    let injected = [
+        (DropReason::NonFiniteDetection, 1),
+        (DropReason::DetectionUnexpectedFrame, 1),
+        (DropReason::TooManyDetections, 1),
+        (DropReason::DetectionStampBackwards, 1),
+    ];
+    let expected = |r: DropReason| {
+        injected
+            .iter()
+            .find(|(d, _)| *d == r)
+            .map_or(0, |&(_, n)| n)
+    };
+    let drops = |a: &DiagnosticArray| {
+        a.status
+            .iter()
+            .find(|s| s.name == "robot1/slam_node: drops")
+            .cloned()
+            .unwrap_or_else(|| panic!("no drops status in {a:?}"))
+    };
+    let count = |s: &DiagnosticStatus, key: &str| -> u64 {
+        let kv = s.values.iter().find(|kv| kv.key == key);
+        kv.unwrap_or_else(|| panic!("no key {key} in {s:?}"))
+            .value
+            .parse()
+            .unwrap()
+    };
+    let all_counted = |s: &DiagnosticStatus| {
+        DropReason::ALL
+            .iter()
+            .all(|&r| count(s, r.as_str()) == expected(r))
+    };
+    let (first, _) = read_until(&diag_sub, |a| all_counted(&drops(a))).await;
+    let first = drops(&first);
+    assert_eq!(first.level, DiagnosticStatus::WARN, "{first:?}");
+    assert!(
+        first.message.contains("detection_stamp_backwards=1"),
+        "{}",
+        first.message
+    );
+    assert_eq!(count(&first, "total"), 4);
+    let (quiet, _) = read_until(&diag_sub, |a| drops(a).level == DiagnosticStatus::OK).await;
+    assert!(all_counted(&drops(&quiet)), "{quiet:?}");
+    assert_eq!(count(&drops(&quiet), "in window"), 0);
+    let inputs = quiet
+        .status
+        .iter()
+        .find(|s| s.name == "robot1/slam_node: inputs")
+        .expect("an inputs status");
+    assert_eq!(inputs.level, DiagnosticStatus::WARN, "{inputs:?}");
+    assert!(
+        inputs.message.starts_with("no odometry for"),
+        "{}",
+        inputs.message
+    );
+    assert_eq!(count(inputs, "odometry received"), 3);
+    let filter = quiet
+        .status
+        .iter()
+        .find(|s| s.name == "robot1/slam_node: filter")
+        .expect("a filter status");
+    assert_eq!(count(filter, "landmarks"), 2);
+
     {
         let stream = pose_sub.async_stream();
         futures::pin_mut!(stream);
@@ -441,6 +516,6 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
     let summary = running.task.await.unwrap().expect("slam node failed");
     assert_eq!(summary.node, "/robot1/slam_node");
     assert_eq!(summary.filter.landmark_count(), 2);
-    drop((odom_pub, det_pub, pose_sub));
+    drop((odom_pub, det_pub, pose_sub, diag_sub));
     feeder.close().await;
 }

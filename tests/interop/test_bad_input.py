@@ -1,9 +1,11 @@
 """Malformed input from an rclpy publisher: slam_node keeps running, keeps a finite
-estimate of the right world, and warns on /rosout naming the reason.
+estimate of the right world, warns on /rosout naming the reason, and counts every drop by
+reason on /diagnostics (decoded with rclpy's diagnostic_msgs).
 
 Every bad detection carries an ID no true landmark has, so if any of them reached the
 filter it would show up in the final map.
 """
+import collections
 import math
 import re
 
@@ -30,6 +32,9 @@ REASONS = {
     "odometry_stamp_not_increasing": r"not (after|increasing)|backwards|stamp",
     "odometry_non_finite": r"non[-_ ]?finite|NaN|not finite",
 }
+# Drops an item of bad_inputs() counts: one per message or per bad detection, except that
+# both copies of a duplicated ID are dropped.
+DROPS_PER_ITEM = {"duplicate_id": 2}
 
 
 def bad_inputs(world):
@@ -69,8 +74,14 @@ def bad_inputs(world):
 
 
 def test_bad_input_is_dropped_with_a_warning(peer, launcher):
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from conftest import qos_reliable
+
     world = World(start=(0.5, -0.5, 0.2))
-    slam = start_slam(launcher)
+    # Reliable input, so that every bad message arrives and the drop counts are exact.
+    slam = start_slam(launcher, "input_reliability:=reliable")
+    diagnostics = peer.record(DiagnosticArray, "/diagnostics", qos_reliable(100))
     items = bad_inputs(world)
     # One bad message every 10 events, after the first 20 (the filter has started).
     schedule = {20 + 10 * i: item for i, item in enumerate(items)}
@@ -127,6 +138,46 @@ def test_bad_input_is_dropped_with_a_warning(peer, launcher):
             f"no /rosout warning naming {missing()}; warnings were:\n"
             + "\n".join(f"  [{w.level}] {w.name}: {w.msg}" for w in warnings())
             + launcher.describe())
+
+    check_drop_diagnostics(diagnostics, sent, launcher)
+
+
+def check_drop_diagnostics(diagnostics, sent, launcher):
+    """slam_node's `drops` status on /diagnostics counts exactly the injected drops by
+    reason: WARN in the windows where they rose, then OK with the same totals once nothing
+    more is dropped."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    expected = collections.Counter()
+    for reason in sent:
+        expected[reason] += DROPS_PER_ITEM.get(reason, 1)
+
+    def drops_statuses():
+        return [s for a in diagnostics.msgs for s in a.status if s.name == "slam_node: drops"]
+
+    def counts(status):
+        values = {kv.key: kv.value for kv in status.values}
+        return {k: int(v) for k, v in values.items() if k not in ("total", "in window")}, values
+
+    def settled():
+        quiet = [s for s in drops_statuses() if s.level == DiagnosticStatus.OK]
+        return quiet and sum(counts(quiet[-1])[0].values()) >= sum(expected.values())
+
+    wait_until(lambda: launcher.assert_alive() or settled(), 10,
+               "an OK drops status on /diagnostics with every injected drop counted",
+               on_timeout=lambda: "\n".join(f"  [{s.level}] {s.message}"
+                                              for s in drops_statuses()) + launcher.describe())
+    last = [s for s in drops_statuses() if s.level == DiagnosticStatus.OK][-1]
+    by_reason, values = counts(last)
+    assert {k: v for k, v in by_reason.items() if v} == dict(expected), \
+        f"/diagnostics drops {values}, injected {dict(expected)}"
+    assert set(expected) <= set(by_reason) and all(v == 0 for k, v in by_reason.items()
+                                                   if k not in expected)
+    assert int(values["total"]) == sum(expected.values()) and values["in window"] == "0"
+    warned = [s for s in drops_statuses() if s.level == DiagnosticStatus.WARN]
+    assert warned, "no WARN drops status while the drops rose"
+    named = {m.group(1) for s in warned for m in re.finditer(r"(\w+)=\d+", s.message)}
+    assert named == set(expected), f"WARN messages named {named}, injected {set(expected)}"
 
 
 def test_undecodable_detections_from_a_cyclone_peer(peer, launcher, domain):

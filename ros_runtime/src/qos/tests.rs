@@ -21,6 +21,7 @@ fn presets() {
     assert_eq!(parts(&tf()), (true, false, 100));
     assert_eq!(parts(&tf_static()), (true, true, 1));
     assert_eq!(parts(&tf_static_listener()), (true, true, 100));
+    assert_eq!(parts(&diagnostics()), (true, false, 1));
     assert_eq!(default_qos().deadline, None);
     assert_eq!(default_qos().lifespan, None);
 }

@@ -61,8 +61,9 @@ fn every_msgs_type_is_carried() {
         };
     }
     use msgs::{
-        builtin_interfaces::*, ekf_slam_msgs::*, geometry_msgs::*, mrpt_msgs::*, nav_msgs::*,
-        rosgraph_msgs::*, sensor_msgs::*, std_msgs::*, tf2_msgs::*, visualization_msgs::*,
+        builtin_interfaces::*, diagnostic_msgs::*, ekf_slam_msgs::*, geometry_msgs::*,
+        mrpt_msgs::*, nav_msgs::*, rosgraph_msgs::*, sensor_msgs::*, std_msgs::*, tf2_msgs::*,
+        visualization_msgs::*,
     };
     carried!(
         Time,
@@ -89,6 +90,9 @@ fn every_msgs_type_is_carried() {
         MeshFile,
         TFMessage,
         Clock,
+        DiagnosticArray,
+        DiagnosticStatus,
+        KeyValue,
         ObservationRangeBearing,
         SingleRangeBearingObservation,
         SlamState,

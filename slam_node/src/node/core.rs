@@ -2,6 +2,7 @@
 //! ([`super::run_slam_node`]) only moves messages between DDS and this.
 
 use std::collections::BTreeMap;
+use std::time::Instant;
 
 use msgs::builtin_interfaces::Time;
 use msgs::ekf_slam_msgs::{Associations, SlamState};
@@ -12,6 +13,7 @@ use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::MarkerArray;
 
 use super::convert::{self, DetectionCheck, MarkerStyle, PathBuffer};
+use super::diagnostics::status::UpdateTimes;
 use super::diagnostics::{Counters, DropReason};
 use super::input_queue::{InputQueue, QueueConfig, QueueError, Release, Step};
 use super::params::SlamNodeSettings;
@@ -44,6 +46,10 @@ pub(crate) struct Core {
     pub rejected_by_filter: BTreeMap<&'static str, u64>,
     /// The filter's windowed NIS test after the last applied scan.
     pub nis_test: Option<NisTest>,
+    /// Wall time of the filter's update calls, for `/diagnostics` only (it takes them).
+    pub update_times: UpdateTimes,
+    /// Stamp (ns) of the newest detections message the queue accepted.
+    pub newest_detections_ns: Option<i64>,
     check: DetectionCheck,
     path: PathBuffer,
     marker_count: usize,
@@ -97,6 +103,8 @@ impl Core {
             counters: Counters::default(),
             rejected_by_filter: BTreeMap::new(),
             nis_test: None,
+            update_times: UpdateTimes::default(),
+            newest_detections_ns: None,
             check,
             path,
             marker_count: 0,
@@ -218,8 +226,12 @@ impl Core {
                 ),
             ));
         }
+        let stamp_ns = converted.batch.stamp_ns;
         match self.queue.push_detections(converted.batch, now_s) {
-            Ok(steps) => self.apply(steps),
+            Ok(steps) => {
+                self.newest_detections_ns = self.newest_detections_ns.max(Some(stamp_ns));
+                self.apply(steps)
+            }
             Err(e) => self.queue_error(e),
         }
     }
@@ -268,7 +280,10 @@ impl Core {
                     ),
                 },
                 Step::Update { batch, release } => {
-                    match self.filter.update_with(&batch.observations, &batch.sensor) {
+                    let started = Instant::now();
+                    let result = self.filter.update_with(&batch.observations, &batch.sensor);
+                    self.update_times.record(started.elapsed());
+                    match result {
                         Ok(report) => {
                             self.counters.detection_messages_applied += 1;
                             self.counters.detections_applied += batch.observations.len() as u64;

@@ -6,7 +6,8 @@
 //!
 //! * in a periodic `info` line (`diagnostics_period_s`, only when something changed), which
 //!   also carries the filter's windowed NIS test ([`nis_test_line`]),
-//! * in the final [`crate::node::SlamNodeSummary`] and the live [`crate::node::SlamProgress`].
+//! * in the final [`crate::node::SlamNodeSummary`] and the live [`crate::node::SlamProgress`],
+//! * on `/diagnostics` ([`status`]), with the input rates and the filter's health.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -208,6 +209,8 @@ pub fn nis_test_line(test: Option<&NisTest>) -> String {
         t.scans
     )
 }
+
+pub mod status;
 
 #[cfg(test)]
 mod tests;

@@ -5,7 +5,7 @@
 //! | [`convert`] | messages ↔ filter types (detections, odometry, pose, path, markers, state, TF) | no |
 //! | [`input_queue`] | orders odometry and detections by stamp into filter calls | no |
 //! | [`params`] | parameters: filter keys + node keys, defaults < embedder < files < `-p` | no |
-//! | [`diagnostics`] | drop reasons and counters | no |
+//! | [`diagnostics`] | drop reasons and counters; the `/diagnostics` statuses | no |
 //! | `core` | the node's logic between messages and filter calls | no |
 //! | `offline` | [`OfflineSlamNode`]: that logic fed from a recording | no |
 //! | `record` | parameter `record_bag`: the node's inputs and outputs into a rosbag2 bag | no |
@@ -26,19 +26,20 @@
 //! | `slam/state` | `ekf_slam_msgs/msg/SlamState` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
 //! | `/tf` | `tf2_msgs/msg/TFMessage` (`map → odom`) | out, with every pose once odometry is known | reliable, volatile, keep last 100 |
 //! | `slam/associations` | `ekf_slam_msgs/msg/Associations` | out, one per applied detections message: each detection's outcome and landmark | reliable, volatile, keep last 1000 |
+//! | `/diagnostics` | `diagnostic_msgs/msg/DiagnosticArray`: statuses `<node>: inputs`, `drops`, `filter` ([`diagnostics::status`]) | out, every `1 / diagnostics_rate_hz` s (1 Hz; 0 = off), stamped with the node's clock | reliable, volatile, keep last 1 (as diagnostic_updater) |
 //!
-//! Every output is stamped with the time the estimate refers to: the stamp of the last
-//! odometry applied (before any odometry: the last detection's). The throttled outputs
-//! (`slam/path`, `slam/landmarks`, `slam/state`) are published again within one period
-//! after the last change, and once more at shutdown, so their last sample is always the
-//! final estimate.
+//! Every output but `/diagnostics` is stamped with the time the estimate refers to: the
+//! stamp of the last odometry applied (before any odometry: the last detection's). The
+//! throttled outputs (`slam/path`, `slam/landmarks`, `slam/state`) are published again
+//! within one period after the last change, and once more at shutdown, so their last sample
+//! is always the final estimate.
 //!
 //! # Bad input
 //!
 //! Every rejected message or detection is counted under a
 //! [`DropReason`](diagnostics::DropReason) and logged as a `/rosout` warning rate-limited
 //! to one per reason per second (the message names the reason). The counters appear in a
-//! periodic `info` line, in [`SlamProgress`] and in [`SlamNodeSummary`].
+//! periodic `info` line, on `/diagnostics`, in [`SlamProgress`] and in [`SlamNodeSummary`].
 //!
 //! # Embedding
 //!
@@ -108,4 +109,6 @@ pub mod topics {
     pub const TF: &str = "/tf";
     /// Data association of every applied scan out.
     pub const ASSOCIATIONS: &str = "slam/associations";
+    /// The node's health out (absolute, like every node's).
+    pub const DIAGNOSTICS: &str = "/diagnostics";
 }

@@ -127,6 +127,8 @@ pub struct SlamNodeTopics {
     pub tf: String,
     /// Associations out.
     pub associations: String,
+    /// Diagnostics out (empty when `diagnostics_rate_hz` is 0).
+    pub diagnostics: String,
 }
 
 /// What the node has processed so far (sent after every handled message).

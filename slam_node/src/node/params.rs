@@ -90,6 +90,8 @@ pub struct NodeParams {
     /// Period (s) of the `info` line with the input counters (only when they changed);
     /// 0 = never.
     pub diagnostics_period_s: f64,
+    /// `/diagnostics` (inputs, drops, filter health) this often (Hz, wall clock); 0 = off.
+    pub diagnostics_rate_hz: f64,
     /// Record every message the node receives and publishes into a rosbag2 bag at this
     /// directory (created; must not exist or be empty); "" = no recording.
     pub record_bag: String,
@@ -120,6 +122,7 @@ impl Default for NodeParams {
             odom_qos_depth: 1000,
             detections_qos_depth: 100,
             diagnostics_period_s: 10.0,
+            diagnostics_rate_hz: 1.0,
             record_bag: String::new(),
         }
     }
@@ -169,6 +172,7 @@ impl NodeParams {
             ("max_detection_wait_s", self.max_detection_wait_s),
             ("max_detection_latency_s", self.max_detection_latency_s),
             ("diagnostics_period_s", self.diagnostics_period_s),
+            ("diagnostics_rate_hz", self.diagnostics_rate_hz),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{key} must be finite and ≥ 0, got {v}"));

@@ -7,6 +7,7 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::time::{SystemTime, UNIX_EPOCH};
 
+use msgs::diagnostic_msgs::DiagnosticArray;
 use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
@@ -82,6 +83,14 @@ impl NodeRecorder {
             Associations::ros_type_name(),
             QosProfile::reliable(1000),
         )?;
+        if !t.diagnostics.is_empty() {
+            add(
+                &mut w,
+                &t.diagnostics,
+                DiagnosticArray::ros_type_name(),
+                QosProfile::reliable(1),
+            )?;
+        }
         if publish_tf {
             add(
                 &mut w,

@@ -9,6 +9,7 @@ use ros2_client::{Context, NodeOptions};
 use serde::Serialize;
 use serde_yaml_ng::Value;
 
+use msgs::diagnostic_msgs::DiagnosticArray;
 use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
@@ -19,6 +20,7 @@ use ros_runtime::qos::compat::QosWatch;
 use ros_runtime::{clock, pubsub, qos, RateLimitedLog, RosClock, Rosout, RuntimeError};
 
 use super::core::Core;
+use super::diagnostics::status::StatusWindow;
 use super::diagnostics::Counters;
 use super::record::NodeRecorder;
 use super::shell::{Outputs, Shell, Throttle};
@@ -114,6 +116,18 @@ pub async fn run_slam_node(
         topics::ASSOCIATIONS,
         &associations_qos,
     )?;
+    let diagnostics_qos = qos::diagnostics();
+    let (diagnostics, diagnostics_topic) = if n.diagnostics_rate_hz > 0.0 {
+        let (p, t) = pubsub::create_publisher::<DiagnosticArray>(
+            &mut node,
+            args,
+            topics::DIAGNOSTICS,
+            &diagnostics_qos,
+        )?;
+        (Some(p), t)
+    } else {
+        (None, String::new())
+    };
     let topics = SlamNodeTopics {
         odom: odom_topic,
         detections: det_topic,
@@ -123,6 +137,7 @@ pub async fn run_slam_node(
         state: state_topic,
         tf: tf_topic,
         associations: associations_topic,
+        diagnostics: diagnostics_topic,
     };
 
     // What a mismatched peer must change: on the inputs, this node's parameter; on the
@@ -143,6 +158,9 @@ pub async fn run_slam_node(
         (&topics.associations, &associations_qos),
     ] {
         qos_watch.publication(topic, q, volatile_hint);
+    }
+    if diagnostics.is_some() {
+        qos_watch.publication(&topics.diagnostics, &diagnostics_qos, volatile_hint);
     }
 
     let recorder = if n.record_bag.is_empty() {
@@ -203,6 +221,7 @@ pub async fn run_slam_node(
             state,
             tf,
             associations,
+            diagnostics,
         },
         rosout,
         limiter: RateLimitedLog::per_second(),
@@ -214,6 +233,7 @@ pub async fn run_slam_node(
             .then(|| Duration::from_secs_f64(n.diagnostics_period_s)),
         last_diag: Instant::now(),
         last_diag_counters: Counters::default(),
+        status: StatusWindow::new(&fqn, n.diagnostics_rate_hz, 0.0),
         progress: options.progress,
         base_progress,
         published_state_ns: None,
@@ -262,6 +282,7 @@ pub async fn run_slam_node(
                     shell.core.on_tick(now);
                     shell.after_input();
                     shell.diagnostics();
+                    shell.publish_status();
                 }
             }
         }

@@ -7,6 +7,7 @@ use ros2_client::Publisher;
 use tokio::sync::watch;
 
 use msgs::builtin_interfaces::Time;
+use msgs::diagnostic_msgs::DiagnosticArray;
 use msgs::ekf_slam_msgs::{Associations, SlamState};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::nav_msgs::Path;
@@ -17,6 +18,7 @@ use ros_runtime::qos::compat::QosWatch;
 use ros_runtime::{RateLimitedLog, RosClock, Rosout};
 
 use super::core::Core;
+use super::diagnostics::status::{NodeState, StatusWindow};
 use super::diagnostics::{nis_test_line, Counters};
 use super::record::NodeRecorder;
 use super::{topics, SlamNodeTopics, SlamProgress};
@@ -28,6 +30,8 @@ pub(super) struct Outputs {
     pub(super) state: Publisher<SlamState>,
     pub(super) associations: Publisher<Associations>,
     pub(super) tf: Publisher<TFMessage>,
+    /// `None` when `diagnostics_rate_hz` is 0.
+    pub(super) diagnostics: Option<Publisher<DiagnosticArray>>,
 }
 
 /// Wall-clock throttle: `rate_hz = 0` lets everything through.
@@ -69,6 +73,9 @@ pub(super) struct Shell<'a> {
     pub(super) diag_period: Option<Duration>,
     pub(super) last_diag: Instant,
     pub(super) last_diag_counters: Counters,
+    /// The `/diagnostics` schedule and window (`None` when off); its times are
+    /// [`Shell::now_s`].
+    pub(super) status: Option<StatusWindow>,
     pub(super) progress: Option<watch::Sender<SlamProgress>>,
     pub(super) base_progress: SlamProgress,
     pub(super) published_state_ns: Option<i64>,
@@ -219,6 +226,39 @@ impl Shell<'_> {
                 self.core.counters.summary_line(),
                 nis_test_line(self.core.nis_test.as_ref())
             ));
+        }
+    }
+
+    /// Publishes `/diagnostics` when due; on every tick otherwise notes when odometry
+    /// arrived.
+    pub(super) fn publish_status(&mut self) {
+        let now_s = self.now_s();
+        let Some(window) = self.status.as_mut() else {
+            return;
+        };
+        let c = &mut self.core;
+        if !window.due(now_s) {
+            window.observe(&c.counters, now_s);
+            return;
+        }
+        let state = NodeState {
+            now: self.clock.now(),
+            counters: &c.counters,
+            newest_odometry_ns: c.queue.last_odometry().map(|o| o.stamp_ns),
+            newest_detections_ns: c.newest_detections_ns,
+            pending_detections: c.queue.pending(),
+            max_pending_detections: c.settings.node.max_pending_detections,
+            landmarks: c.filter.landmark_count(),
+            update_times: c.update_times.take(),
+            nis_test: c.nis_test.as_ref(),
+            rejected_by_filter: &c.rejected_by_filter,
+        };
+        let array = window.build(&state, now_s);
+        self.rec(|t| &t.diagnostics, &array);
+        if let Some(p) = &self.out.diagnostics {
+            if let Err(e) = p.publish(array) {
+                self.publish_failed(topics::DIAGNOSTICS, e);
+            }
         }
     }
 

@@ -73,6 +73,15 @@ fn unknown_and_invalid_parameters_fail_clearly() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("map_publish_rate_hz"), "{e}");
+    let e = resolve(&["--ros-args", "-p", "diagnostics_rate_hz:=-0.5"])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("diagnostics_rate_hz"), "{e}");
+    let nan = NodeParams {
+        diagnostics_rate_hz: f64::NAN,
+        ..NodeParams::default()
+    };
+    assert!(nan.validate().unwrap_err().contains("diagnostics_rate_hz"));
     let e = resolve(&["--ros-args", "-p", "observation_noise_std.range_m:=0.0"])
         .unwrap_err()
         .to_string();
@@ -87,7 +96,7 @@ fn unknown_and_invalid_parameters_fail_clearly() {
 fn shipped_params_file_parses() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/slam_node.yaml");
     let s = resolve(&["--ros-args", "--params-file", path]).unwrap();
-    assert_eq!(s.node.map_frame, "map");
+    assert_eq!(s.node, NodeParams::default());
     assert_eq!(s.filter.association, AssociationMode::Known);
 }
 
