@@ -196,11 +196,14 @@ async fn main() {
     ros_runtime::logging::init_logging(Some(ros_runtime::LogLevel::Warn));
 
     // The slam node, defaults except: twist odometry (the driver's poses stay put), reliable
-    // input (a drop would be counted, not hidden) and no periodic diagnostics.
+    // input (a drop would be counted, not hidden), no periodic diagnostics and no
+    // `/diagnostics`.
     let mut options = SlamNodeOptions::new(RosArgs::default())
         .with_param("odometry_source", "twist")
         .unwrap()
         .with_param("input_reliability", "reliable")
+        .unwrap()
+        .with_param("diagnostics_rate_hz", 0.0)
         .unwrap()
         .with_param("diagnostics_period_s", 0.0)
         .unwrap();
