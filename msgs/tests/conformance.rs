@@ -15,7 +15,7 @@ use std::{fmt::Debug, fs, path::PathBuf};
 use msgs::{
     builtin_interfaces::{Duration, Time},
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
-    ekf_slam_msgs::{Associations, EvaluationState, SlamState},
+    ekf_slam_msgs::{Associations, EvaluationState, SetPoseRequest, SetPoseResponse, SlamState},
     from_cdr,
     geometry_msgs::{
         Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
@@ -367,6 +367,16 @@ cases! {
         innovation_log_det: f(615),
     };
     ekf_slam_msgs__Associations__default => Associations::default();
+    ekf_slam_msgs__SetPose_Request => SetPoseRequest {
+        pose: PoseWithCovarianceStamped {
+            header: header(800, "map"),
+            pose: pose_cov(801),
+        },
+    };
+    ekf_slam_msgs__SetPose_Response => SetPoseResponse {
+        success: false,
+        message: "pose in frame `odom`, expected `map`".into(),
+    };
     std_srvs__Trigger_Request => TriggerRequest::default();
     std_srvs__Trigger_Response => TriggerResponse {
         success: true,

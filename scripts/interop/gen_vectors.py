@@ -66,6 +66,7 @@ def cases():
     from builtin_interfaces.msg import Duration, Time
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState
+    from ekf_slam_msgs.srv import SetPose
     from geometry_msgs.msg import (Point, Pose, PoseStamped, PoseWithCovariance,
                                    PoseWithCovarianceStamped, Quaternion, Transform,
                                    TransformStamped, Twist, TwistWithCovariance, Vector3)
@@ -215,6 +216,10 @@ def cases():
             confirmed_ids=[n(610)], removed_ids=[n(611), n(612)],
             nis_dof=u(613), nis=f(614), innovation_log_det=f(615)),
         "ekf_slam_msgs__Associations__default": Associations(),
+        "ekf_slam_msgs__SetPose_Request": SetPose.Request(
+            pose=PoseWithCovarianceStamped(header=header(800, "map"), pose=pose_cov(801))),
+        "ekf_slam_msgs__SetPose_Response": SetPose.Response(
+            success=False, message="pose in frame `odom`, expected `map`"),
         "std_srvs__Trigger_Request": Trigger.Request(),
         "std_srvs__Trigger_Response": Trigger.Response(success=True, message="Repère ① – reset"),
         "std_srvs__Trigger_Response__failure": Trigger.Response(success=False, message=""),

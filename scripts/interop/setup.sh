@@ -80,12 +80,13 @@ export AMENT_PREFIX_PATH="$INST:$VENV" CMAKE_PREFIX_PATH="$INST:$VENV"
 CMARGS=(-DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE="$VENV/bin/python3"
   -DCMAKE_INSTALL_PREFIX="$INST")
 
-# build_pkg NAME SRC_DIR: rebuilt when its package.xml, CMakeLists.txt or .msg files change
+# build_pkg NAME SRC_DIR: rebuilt when its package.xml, CMakeLists.txt, .msg or .srv files change
 # (or when an earlier package in the chain was rebuilt).
 REBUILT=0
 build_pkg() {
   local name=$1 src=$2 key
-  key=$(hash_of "$ROOT/venv.stamp" "$src/package.xml" "$src/CMakeLists.txt" "$src"/msg/*.msg)
+  key=$(hash_of "$ROOT/venv.stamp" "$src/package.xml" "$src/CMakeLists.txt" "$src"/msg/*.msg \
+    $(compgen -G "$src/srv/*.srv" || true))
   if [ "$REBUILT" = 0 ] && [ "$(cat "$ROOT/$name.stamp" 2>/dev/null)" = "$key" ]; then
     echo "setup.sh: $name up to date"
     return

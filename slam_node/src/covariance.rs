@@ -148,6 +148,22 @@ impl JointCovariance {
         self.pending_shear = (0.0, 0.0);
     }
 
+    /// Replaces the robot block with the symmetric `p` and zeroes the robot–map
+    /// cross-covariances (a pose given from outside is independent of the map). O(n).
+    pub fn reset_robot(&mut self, p: &Matrix3<f64>) {
+        self.pending_shear = (0.0, 0.0);
+        for j in 0..3 {
+            for i in 0..=j {
+                self.data[(i, j)] = 0.5 * (p[(i, j)] + p[(j, i)]);
+            }
+        }
+        for j in 3..self.dim {
+            for i in 0..3 {
+                self.data[(i, j)] = 0.0;
+            }
+        }
+    }
+
     fn ensure_capacity(&mut self, needed: usize) {
         let cap = self.capacity();
         if needed <= cap {

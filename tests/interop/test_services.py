@@ -1,6 +1,7 @@
 """slam_node's services (std_srvs/srv/Trigger) called from an rclpy client: ~/pause,
 ~/resume and ~/reset, each with a request it must refuse; the node keeps running."""
 import random
+import time
 
 from conftest import wait_until
 from feeder import T0_NS, World, odom_msg, scan_msg
@@ -62,3 +63,77 @@ def test_pause_resume_reset_from_rclpy(peer, launcher):
 
     wait_until(lambda: said(30, "/slam_node/pause: already paused") and said(
         20, "/slam_node/reset: reset:"), 10, "the service calls on /rosout")
+
+
+def pose_msg(frame, x, y, yaw, var=(0.25, 0.25, 0.0685)):
+    """A PoseWithCovarianceStamped as RViz's "2D Pose Estimate" sends it."""
+    import math
+
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    m = PoseWithCovarianceStamped()
+    m.header.frame_id = frame
+    m.pose.pose.position.x, m.pose.pose.position.y = x, y
+    m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    cov = [0.0] * 36
+    cov[0], cov[7], cov[35] = var
+    m.pose.covariance = cov
+    return m
+
+
+def test_set_pose_and_initialpose_from_rclpy(peer, launcher):
+    """`~/set_pose` (ekf_slam_msgs/srv/SetPose) and `/initialpose` put the robot at the pose
+    and keep the map; a pose in another frame or with a covariance that is not PSD is
+    refused with the reason."""
+    import numpy as np
+    from ekf_slam_msgs.srv import SetPose
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    from conftest import qos_reliable
+    from geometry import slam_state_covariance
+
+    world = World(start=START)
+    slam = start_slam(launcher, "map_publish_rate_hz:=0")
+    feed, final = run_feed(peer, launcher, world)
+    before = final_msgs(feed, final)[0]
+    landmarks = list(before.mean[3:])
+
+    client = peer.node.create_client(SetPose, "/slam_node/set_pose")
+    assert client.wait_for_service(timeout_sec=15)
+
+    def set_pose(msg):
+        future = client.call_async(SetPose.Request(pose=msg))
+        wait_until(future.done, 15, "the response of /slam_node/set_pose")
+        return future.result()
+
+    r = set_pose(pose_msg("odom", 1.0, 2.0, 0.3))
+    assert not r.success and "expected `map`" in r.message, r.message
+    bad = pose_msg("map", 1.0, 2.0, 0.3)
+    bad.pose.covariance = [0.0] * 36
+    bad.pose.covariance[0], bad.pose.covariance[1] = 1.0, 2.0
+    bad.pose.covariance[6], bad.pose.covariance[7] = 2.0, 1.0
+    r = set_pose(bad)
+    assert not r.success and "positive semi-definite" in r.message, r.message
+
+    def newest_state():
+        return feed.state.msgs[-1]
+
+    r = set_pose(pose_msg("map", 1.0, 2.0, 0.3))
+    assert r.success and "the map is kept" in r.message, r.message
+    wait_until(lambda: np.allclose(newest_state().mean[:3], [1.0, 2.0, 0.3], atol=1e-9), 15,
+               "slam/state at the set pose", check=launcher.assert_alive)
+    s = newest_state()
+    assert np.allclose(s.mean[3:], landmarks, atol=0, rtol=0), "the map moved"
+    p = slam_state_covariance(s.covariance_layout, s.covariance, len(s.landmark_ids))
+    assert np.allclose(np.diag(p[:3, :3]), [0.25, 0.25, 0.0685], rtol=1e-12)
+    assert np.all(p[:3, 3:] == 0.0), "robot-map cross-covariance after set_pose"
+
+    # /initialpose, as RViz publishes it.
+    pub = peer.publisher(PoseWithCovarianceStamped, "/initialpose", qos_reliable(10))
+    wait_until(lambda: pub.get_subscription_count() > 0, 15, "slam_node on /initialpose")
+    time.sleep(1.0)  # slam_node's side of the match (see test_feed.handshake)
+    pub.publish(pose_msg("map", -3.0, 0.5, -1.0))
+    wait_until(lambda: np.allclose(newest_state().mean[:3], [-3.0, 0.5, -1.0], atol=1e-9), 15,
+               "slam/state at the pose from /initialpose", check=launcher.assert_alive)
+    assert np.allclose(newest_state().mean[3:], landmarks, atol=0, rtol=0)
+    assert slam.alive()

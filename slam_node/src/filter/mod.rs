@@ -160,6 +160,38 @@ impl EkfSlam {
         }
     }
 
+    /// Puts the robot at `pose` with covariance `cov` (x, y, θ), keeping the map: the
+    /// robot–map cross-covariances become zero, since a pose given from outside (an
+    /// operator's estimate, a relocalization) carries no information about the map. The
+    /// joint covariance stays PSD: it becomes block-diagonal with `cov` and the map's own
+    /// (PSD) block. Refuses a non-finite pose or a `cov` that is not symmetric PSD, leaving
+    /// the state unchanged.
+    pub fn set_pose(&mut self, pose: [f64; 3], cov: &Matrix3<f64>) -> Result<(), FilterError> {
+        if !pose.iter().chain(cov.iter()).all(|v| v.is_finite()) {
+            return Err(FilterError::InvalidInput(format!(
+                "pose {pose:?} or its covariance is not finite"
+            )));
+        }
+        let scale = cov.abs().max().max(f64::MIN_POSITIVE);
+        if (cov - cov.transpose()).abs().max() > 1e-9 * scale {
+            return Err(FilterError::InvalidInput(
+                "the pose covariance is not symmetric".into(),
+            ));
+        }
+        let min_eigen = cov.symmetric_eigen().eigenvalues.min();
+        if min_eigen < -1e-12 * scale {
+            return Err(FilterError::InvalidInput(format!(
+                "the pose covariance is not positive semi-definite (eigenvalue {min_eigen:e})"
+            )));
+        }
+        self.mean[0] = pose[0];
+        self.mean[1] = pose[1];
+        self.mean[2] = wrap_angle(pose[2]);
+        self.cov.reset_robot(cov);
+        self.prior_position = Vector2::new(pose[0], pose[1]);
+        Ok(())
+    }
+
     /// Robot pose `[x, y, θ]`.
     pub fn pose(&self) -> [f64; 3] {
         [self.mean[0], self.mean[1], self.mean[2]]

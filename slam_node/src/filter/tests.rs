@@ -1,4 +1,4 @@
-use nalgebra::{DMatrix, DVector, Matrix2, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 use super::*;
 use crate::config::{
@@ -535,4 +535,49 @@ fn update_iterations_are_validated() {
     cfg.update_iterations = 0;
     let err = EkfSlam::new(&cfg, [0.0; 3]).unwrap_err();
     assert!(err.to_string().contains("update_iterations"), "{err}");
+}
+
+#[test]
+fn set_pose_moves_the_robot_keeps_the_map_and_forgets_the_cross_covariance() {
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    f.predict(&MotionInput::Velocity {
+        v_mps: 1.0,
+        omega_radps: 0.1,
+        dt_s: 0.5,
+    })
+    .unwrap();
+    f.update_with(&[obs(2.0, 0.3, 1), obs(3.0, -0.5, 2)], &sensor(0.1, 0.05))
+        .unwrap();
+    f.predict(&MotionInput::Velocity {
+        v_mps: 1.0,
+        omega_radps: 0.1,
+        dt_s: 0.5,
+    })
+    .unwrap();
+    let map_before: Vec<f64> = f.mean()[3..].to_vec();
+    let p_before = f.covariance_matrix();
+    let cov = Matrix3::new(0.25, 0.01, 0.0, 0.01, 0.25, 0.0, 0.0, 0.0, 0.07);
+
+    f.set_pose([4.0, -1.0, 7.0], &cov).unwrap();
+    assert_eq!(&f.pose()[..2], &[4.0, -1.0]);
+    assert!((f.pose()[2] - wrap_angle(7.0)).abs() < 1e-15);
+    assert_eq!(&f.mean()[3..], &map_before[..]);
+    let p = f.covariance_matrix();
+    assert!((p.fixed_view::<3, 3>(0, 0) - cov).abs().max() < 1e-15);
+    let n = p.nrows();
+    assert_eq!(p.view((0, 3), (3, n - 3)).abs().max(), 0.0);
+    assert_eq!(
+        p.view((3, 3), (n - 3, n - 3)),
+        p_before.view((3, 3), (n - 3, n - 3))
+    );
+    assert!(p.symmetric_eigen().eigenvalues.min() >= -1e-12);
+
+    // Refused, and the state unchanged.
+    let before = (f.mean().to_vec(), f.covariance_matrix());
+    let not_psd = Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+    assert!(f.set_pose([0.0, 0.0, 0.0], &not_psd).is_err());
+    assert!(f.set_pose([f64::NAN, 0.0, 0.0], &cov).is_err());
+    let asym = Matrix3::new(1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+    assert!(f.set_pose([0.0, 0.0, 0.0], &asym).is_err());
+    assert_eq!((f.mean().to_vec(), f.covariance_matrix()), before);
 }

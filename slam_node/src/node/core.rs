@@ -156,6 +156,31 @@ impl Core {
         ))
     }
 
+    /// Puts the robot at the pose of `msg` (`/initialpose`, `~/set_pose`), keeping the map;
+    /// refused (state unchanged) when it is not in `map_frame`, not finite, or its
+    /// covariance is not symmetric PSD.
+    pub fn set_pose(&mut self, msg: &PoseWithCovarianceStamped) -> Result<String, String> {
+        let (pose, cov) = convert::planar_pose_from_msg(msg, &self.settings.node.map_frame)?;
+        self.filter
+            .set_pose(pose, &cov)
+            .map_err(|e| format!("pose refused: {e}"))?;
+        self.pose_dirty = true;
+        self.path_dirty = true;
+        self.markers_dirty = true;
+        self.state_dirty = true;
+        Ok(format!(
+            "pose set to x {:.3} m, y {:.3} m, θ {:.4} rad in `{}` (σ {:.3} m, {:.3} m, {:.4} \
+             rad); the map is kept",
+            pose[0],
+            pose[1],
+            pose[2],
+            self.settings.node.map_frame,
+            cov[(0, 0)].sqrt(),
+            cov[(1, 1)].sqrt(),
+            cov[(2, 2)].sqrt()
+        ))
+    }
+
     /// Pauses (`true`) or resumes mapping: while paused, detection messages are counted and
     /// ignored, and odometry keeps the pose estimate going.
     pub fn set_paused(&mut self, paused: bool) -> Result<String, String> {

@@ -20,6 +20,7 @@
 //! | `odom` | `nav_msgs/msg/Odometry` | in | `input_reliability` (best effort by default: matches best-effort and reliable publishers), volatile, keep last `odom_qos_depth` (1000) |
 //! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | `input_reliability`, volatile, keep last `detections_qos_depth` (100) |
 //! | `/clock` | `rosgraph_msgs/msg/Clock` | in, only with `use_sim_time` | best effort, keep last 1 |
+//! | `initialpose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | in: put the robot at this pose, keeping the map (as `~/set_pose`) | reliable, volatile, keep last 10 |
 //! | `slam/pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | out, once per odometry stamp with the final estimate at it (see `Core::pose_due`) | reliable, volatile, keep last 1000 |
 //! | `slam/path` | `nav_msgs/msg/Path` | out, ≤ `path_publish_rate_hz` | reliable, volatile, keep last 10 |
 //! | `slam/landmarks` | `visualization_msgs/msg/MarkerArray` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
@@ -36,7 +37,8 @@
 //!
 //! # Services
 //!
-//! `~/pause`, `~/resume` and `~/reset` (`std_srvs/srv/Trigger`); see `services.rs`.
+//! `~/pause`, `~/resume`, `~/reset` (`std_srvs/srv/Trigger`) and `~/set_pose`
+//! (`ekf_slam_msgs/srv/SetPose`); see `services.rs`.
 //!
 //! # QoS mismatches
 //!
@@ -108,6 +110,8 @@ pub mod topics {
     pub const ODOM: &str = "odom";
     /// Detections in.
     pub const DETECTIONS: &str = "landmark_detections";
+    /// Input: a pose to put the robot at, as RViz's "2D Pose Estimate" publishes it.
+    pub const INITIALPOSE: &str = "initialpose";
     /// Pose estimate out.
     pub const POSE: &str = "slam/pose";
     /// Trajectory out.

@@ -23,7 +23,7 @@ use super::core::Core;
 use super::diagnostics::status::StatusWindow;
 use super::diagnostics::Counters;
 use super::record::NodeRecorder;
-use super::services::Services;
+use super::services::{self, Services};
 use super::shell::{Outputs, Shell, Throttle};
 use super::{convert, params, topics};
 use super::{SlamNodeError, SlamNodeOptions, SlamNodeSummary, SlamNodeTopics, SlamProgress};
@@ -118,6 +118,14 @@ pub async fn run_slam_node(
         &associations_qos,
     )?;
     let services = Services::create(&mut node, args)?;
+    // As RViz's "2D Pose Estimate" and Nav2's AMCL have it: relative, reliable.
+    let (initialpose_sub, initialpose_topic) =
+        pubsub::create_subscription::<PoseWithCovarianceStamped>(
+            &mut node,
+            args,
+            topics::INITIALPOSE,
+            &qos::default_qos(),
+        )?;
     let diagnostics_qos = qos::diagnostics();
     let (diagnostics, diagnostics_topic) = if n.diagnostics_rate_hz > 0.0 {
         let (p, t) = pubsub::create_publisher::<DiagnosticArray>(
@@ -250,7 +258,14 @@ pub async fn run_slam_node(
         let odom_stream = odom_sub.async_stream();
         let det_stream = det_sub.async_stream();
         let requests = services.requests();
-        futures::pin_mut!(odom_stream, det_stream, requests, shutdown);
+        let initialpose_stream = initialpose_sub.async_stream();
+        futures::pin_mut!(
+            odom_stream,
+            det_stream,
+            requests,
+            initialpose_stream,
+            shutdown
+        );
         let mut tick = tokio::time::interval(Duration::from_millis(50));
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         loop {
@@ -277,6 +292,16 @@ pub async fn run_slam_node(
                             shell.core.on_detections(&msg, now)
                         }
                         Err(e) => shell.core.on_undecodable(&topics.detections, format!("{e:?}")),
+                    }
+                    shell.after_input();
+                }
+                Some(r) = initialpose_stream.next() => {
+                    match r {
+                        Ok((msg, _)) => {
+                            let result = shell.core.set_pose(&msg);
+                            services::log(&initialpose_topic, &result, &shell.rosout);
+                        }
+                        Err(e) => shell.core.on_undecodable(&initialpose_topic, format!("{e:?}")),
                     }
                     shell.after_input();
                 }
@@ -336,7 +361,7 @@ pub async fn run_slam_node(
     }
     drop(shell.out);
     drop(shell.rosout);
-    drop((odom_sub, det_sub, services));
+    drop((odom_sub, det_sub, initialpose_sub, services));
     let clean = ros_runtime::shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
     Ok(SlamNodeSummary {
         clean_shutdown: clean,

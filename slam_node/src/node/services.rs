@@ -1,122 +1,170 @@
-//! The node's services, all `std_srvs/srv/Trigger` (success and a message):
+//! The node's services:
 //!
-//! | service | what |
-//! |---|---|
-//! | `~/reset` | an empty map at `initial_pose`; the next odometry restarts the estimate |
-//! | `~/pause` | ignore detections (counted); odometry keeps the pose estimate going |
-//! | `~/resume` | apply detections again |
+//! | service | type | what |
+//! |---|---|---|
+//! | `~/reset` | `std_srvs/srv/Trigger` | an empty map at `initial_pose`; the next odometry restarts the estimate |
+//! | `~/pause` | `std_srvs/srv/Trigger` | ignore detections (counted); odometry keeps the pose estimate going |
+//! | `~/resume` | `std_srvs/srv/Trigger` | apply detections again |
+//! | `~/set_pose` | `ekf_slam_msgs/srv/SetPose` | put the robot at a pose in `map_frame`, keeping the map (as `/initialpose` does) |
 //!
-//! A request that cannot be carried out (pausing twice, resuming when not paused) gets
+//! A request that cannot be carried out (pausing twice, a pose in another frame) gets
 //! `success: false` and the reason; the node keeps running either way.
 
 use std::pin::Pin;
 
 use futures::{Stream, StreamExt};
-use msgs::std_srvs::{Trigger, TriggerRequest, TriggerResponse};
 use ros2_client::{Node, ReadResult, RmwRequestId};
+
+use msgs::ekf_slam_msgs::{SetPose, SetPoseRequest, SetPoseResponse};
+use msgs::std_srvs::{Trigger, TriggerRequest, TriggerResponse};
 use ros_runtime::pubsub::{self, ServerOf};
 use ros_runtime::{RosArgs, Rosout, RuntimeError};
 
 use super::core::Core;
 
-/// Which service a request came to.
+/// The `std_srvs/srv/Trigger` services.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Service {
+pub(super) enum TriggerService {
     Reset,
     Pause,
     Resume,
 }
 
-impl Service {
-    const ALL: [Service; 3] = [Service::Reset, Service::Pause, Service::Resume];
+impl TriggerService {
+    const ALL: [TriggerService; 3] = [
+        TriggerService::Reset,
+        TriggerService::Pause,
+        TriggerService::Resume,
+    ];
 
     /// The unresolved name.
     fn name(self) -> &'static str {
         match self {
-            Service::Reset => "~/reset",
-            Service::Pause => "~/pause",
-            Service::Resume => "~/resume",
+            TriggerService::Reset => "~/reset",
+            TriggerService::Pause => "~/pause",
+            TriggerService::Resume => "~/resume",
         }
     }
 
+    fn index(self) -> usize {
+        self as usize
+    }
+
     /// Carries the request out on `core`.
-    pub(super) fn handle(self, core: &mut Core) -> TriggerResponse {
-        TriggerResponse::from_result(match self {
-            Service::Reset => core.reset(),
-            Service::Pause => core.set_paused(true),
-            Service::Resume => core.set_paused(false),
-        })
+    fn handle(self, core: &mut Core) -> Result<String, String> {
+        match self {
+            TriggerService::Reset => core.reset(),
+            TriggerService::Pause => core.set_paused(true),
+            TriggerService::Resume => core.set_paused(false),
+        }
     }
 }
 
-/// One incoming request, tagged with its service.
-pub(super) type Request = (Service, ReadResult<(RmwRequestId, TriggerRequest)>);
+/// One incoming request.
+pub(super) enum Request {
+    Trigger(TriggerService, ReadResult<(RmwRequestId, TriggerRequest)>),
+    SetPose(Box<ReadResult<(RmwRequestId, SetPoseRequest)>>),
+}
 
-/// The servers, in [`Service::ALL`] order, and their resolved names.
+type RequestStream<'a> = Pin<Box<dyn Stream<Item = Request> + Send + 'a>>;
+
+/// The servers and their resolved names.
 pub(super) struct Services {
-    servers: Vec<ServerOf<Trigger>>,
-    /// Resolved names.
-    names: Vec<String>,
+    /// In [`TriggerService::ALL`] order.
+    triggers: Vec<(ServerOf<Trigger>, String)>,
+    set_pose: (ServerOf<SetPose>, String),
 }
 
 impl Services {
     /// Creates every server on `node`.
     pub(super) fn create(node: &mut Node, args: &RosArgs) -> Result<Services, RuntimeError> {
-        let mut servers = Vec::new();
-        let mut names = Vec::new();
-        for s in Service::ALL {
-            let (server, name) = pubsub::create_server::<Trigger>(node, args, s.name())?;
-            servers.push(server);
-            names.push(name);
-        }
-        Ok(Services { servers, names })
+        let triggers = TriggerService::ALL
+            .iter()
+            .map(|s| pubsub::create_server::<Trigger>(node, args, s.name()))
+            .collect::<Result<Vec<_>, _>>()?;
+        let set_pose = pubsub::create_server::<SetPose>(node, args, "~/set_pose")?;
+        Ok(Services { triggers, set_pose })
     }
 
     /// Every request to any of the services, as one stream.
     pub(super) fn requests(&self) -> impl Stream<Item = Request> + Send + '_ {
-        let streams: Vec<Pin<Box<dyn Stream<Item = Request> + Send + '_>>> = Service::ALL
+        let mut streams: Vec<RequestStream<'_>> = TriggerService::ALL
             .iter()
-            .zip(&self.servers)
-            .map(|(&s, server)| {
-                Box::pin(server.receive_request_stream().map(move |r| (s, r)))
-                    as Pin<Box<dyn Stream<Item = Request> + Send + '_>>
+            .zip(&self.triggers)
+            .map(|(&s, (server, _))| {
+                Box::pin(
+                    server
+                        .receive_request_stream()
+                        .map(move |r| Request::Trigger(s, r)),
+                ) as RequestStream<'_>
             })
             .collect();
+        streams.push(Box::pin(
+            self.set_pose
+                .0
+                .receive_request_stream()
+                .map(|r| Request::SetPose(Box::new(r))),
+        ));
         futures::stream::select_all(streams)
-    }
-
-    /// The resolved name of `service`.
-    pub(super) fn name_of(&self, service: Service) -> &str {
-        &self.names[Self::index(service)]
-    }
-
-    fn index(service: Service) -> usize {
-        Service::ALL
-            .iter()
-            .position(|&s| s == service)
-            .expect("every service has a server")
     }
 
     /// Carries out one request on `core` and answers it; logs what it did (a refusal as a
     /// warning).
-    pub(super) fn serve(&self, (service, request): Request, core: &mut Core, rosout: &Rosout) {
-        let name = self.name_of(service);
-        let id = match request {
-            Ok((id, _)) => id,
-            Err(e) => {
-                rosout.warn(&format!("{name}: an undecodable request: {e:?}"));
-                return;
+    pub(super) fn serve(&self, request: Request, core: &mut Core, rosout: &Rosout) {
+        let sent = match request {
+            Request::Trigger(service, r) => {
+                let (server, name) = &self.triggers[service.index()];
+                let Some(id) = request_id(r, name, rosout) else {
+                    return;
+                };
+                let result = service.handle(core);
+                log(name, &result, rosout);
+                server
+                    .send_response(id, TriggerResponse::from_result(result))
+                    .map_err(|e| (name, e))
+            }
+            Request::SetPose(r) => {
+                let (server, name) = &self.set_pose;
+                let Some((id, req)) = (*r)
+                    .map_err(|e| rosout.warn(&format!("{name}: an undecodable request: {e:?}")))
+                    .ok()
+                else {
+                    return;
+                };
+                let result = core.set_pose(&req.pose);
+                log(name, &result, rosout);
+                let success = result.is_ok();
+                let message = result.unwrap_or_else(|e| e);
+                server
+                    .send_response(id, SetPoseResponse { success, message })
+                    .map_err(|e| (name, e))
             }
         };
-        let response = service.handle(core);
-        let line = format!("{name}: {}", response.message);
-        if response.success {
-            rosout.info(&line);
-        } else {
-            rosout.warn(&line);
-        }
-        if let Err(e) = self.servers[Self::index(service)].send_response(id, response) {
+        if let Err((name, e)) = sent {
             rosout.warn(&format!("{name}: sending the response failed: {e:?}"));
         }
+    }
+}
+
+/// The request's ID, or a warning when it could not be decoded.
+fn request_id<R>(
+    r: ReadResult<(RmwRequestId, R)>,
+    name: &str,
+    rosout: &Rosout,
+) -> Option<RmwRequestId> {
+    match r {
+        Ok((id, _)) => Some(id),
+        Err(e) => {
+            rosout.warn(&format!("{name}: an undecodable request: {e:?}"));
+            None
+        }
+    }
+}
+
+/// Logs a served request: done as info, refused as a warning.
+pub(super) fn log(name: &str, result: &Result<String, String>, rosout: &Rosout) {
+    match result {
+        Ok(m) => rosout.info(&format!("{name}: {m}")),
+        Err(m) => rosout.warn(&format!("{name}: {m}")),
     }
 }

@@ -41,7 +41,8 @@ pub use markers::{
 };
 pub use odometry::{motion_input_from_twist, odometry_from_msg, OdometrySample};
 pub use pose::{
-    map_to_odom, pose_covariance_6x6, pose_msg, tf_message, PathBuffer, PLANAR_VARIANCE,
+    map_to_odom, planar_covariance, planar_pose_from_msg, pose_covariance_6x6, pose_msg,
+    tf_message, PathBuffer, PLANAR_VARIANCE,
 };
 pub use state::{associations_msg, slam_state};
 

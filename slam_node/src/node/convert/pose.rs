@@ -38,6 +38,35 @@ pub fn pose_covariance_6x6(p: &Matrix3<f64>) -> [f64; 36] {
     out
 }
 
+/// The planar `[x, y, θ]` covariance of a 6×6 row-major pose covariance: the inverse of
+/// [`pose_covariance_6x6`] (z, roll and pitch are ignored).
+pub fn planar_covariance(c: &[f64; 36]) -> Matrix3<f64> {
+    const AT: [usize; 3] = [0, 1, 5];
+    Matrix3::from_fn(|i, j| c[AT[i] * 6 + AT[j]])
+}
+
+/// A pose given to the node (`/initialpose`, `~/set_pose`) as `([x, y, θ], covariance)`,
+/// if it is in `frame` and finite; otherwise why not.
+pub fn planar_pose_from_msg(
+    msg: &PoseWithCovarianceStamped,
+    frame: &str,
+) -> Result<([f64; 3], Matrix3<f64>), String> {
+    if msg.header.frame_id != frame {
+        return Err(format!(
+            "pose in frame `{}`, expected `{frame}`",
+            msg.header.frame_id
+        ));
+    }
+    let p = &msg.pose.pose;
+    if !super::finite_pose(p) {
+        return Err("the pose is not finite or its quaternion is zero".into());
+    }
+    Ok((
+        [p.position.x, p.position.y, p.orientation.yaw()],
+        planar_covariance(&msg.pose.covariance),
+    ))
+}
+
 /// The robot pose estimate as `geometry_msgs/PoseWithCovarianceStamped` in `frame`.
 pub fn pose_msg(filter: &EkfSlam, stamp: Time, frame: &str) -> PoseWithCovarianceStamped {
     let [x, y, theta] = filter.pose();

@@ -225,3 +225,37 @@ fn reset_starts_over_at_the_initial_pose_with_an_empty_map() {
     assert!((c.filter.pose()[0] - 0.5).abs() < 1e-9);
     assert!(c.counters.odometry_accepted >= 5, "counters keep counting");
 }
+
+#[test]
+fn set_pose_takes_a_pose_in_the_map_frame_and_refuses_others() {
+    use msgs::geometry_msgs::PoseWithCovariance;
+    let mut c = Core::new(settings(), None).unwrap();
+    c.on_odometry(&odom(0.0, 0.0));
+    c.on_odometry(&odom(0.5, 1.0));
+    c.on_detections(&dets(0.5, vec![(2.0, 0.1, 1)]), 0.0);
+    let map = c.filter.mean()[3..].to_vec();
+    let mut cov = [0.0; 36];
+    (cov[0], cov[7], cov[35]) = (0.04, 0.09, 0.01);
+    let msg = |frame: &str| PoseWithCovarianceStamped {
+        header: Header::new(Time::from_secs_f64(0.5), frame),
+        pose: PoseWithCovariance {
+            pose: Pose::from_xy_yaw(3.0, -2.0, 1.0),
+            covariance: cov,
+        },
+    };
+    let err = c.set_pose(&msg("odom")).unwrap_err();
+    assert!(err.contains("expected `map`"), "{err}");
+    assert!(
+        (c.filter.pose()[0] - 0.5).abs() < 1e-9,
+        "a refused pose moved the robot"
+    );
+
+    let said = c.set_pose(&msg("map")).unwrap();
+    assert!(said.contains("the map is kept"), "{said}");
+    let pose = c.filter.pose();
+    assert!((pose[0] - 3.0).abs() < 1e-12 && (pose[1] + 2.0).abs() < 1e-12);
+    assert!((pose[2] - 1.0).abs() < 1e-12);
+    assert_eq!(&c.filter.mean()[3..], &map[..]);
+    assert!((c.filter.pose_covariance()[(1, 1)] - 0.09).abs() < 1e-15);
+    assert!(c.pose_dirty && c.state_dirty);
+}
