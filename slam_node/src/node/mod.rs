@@ -91,6 +91,7 @@ mod run;
 mod services;
 mod shell;
 mod spawn;
+pub mod tf_buffer;
 
 pub use offline::OfflineSlamNode;
 pub use options::{
