@@ -17,6 +17,7 @@ use super::diagnostics::status::UpdateTimes;
 use super::diagnostics::{Counters, DropReason};
 use super::input_queue::{InputQueue, QueueConfig, QueueError, Release, Step};
 use super::params::SlamNodeSettings;
+use super::tf_buffer::TfBuffer;
 use super::FilterEvent;
 use crate::filter::{EkfSlam, FilterError, NisTest, ObservationOutcome};
 
@@ -75,6 +76,8 @@ pub(crate) struct Core {
     associations: Vec<Associations>,
     /// Detections are ignored (counted) while paused; odometry still moves the estimate.
     pub paused: bool,
+    /// `/tf_static` and `/tf`: the pose of a detection's frame in `base_frame`.
+    pub tf: TfBuffer,
 }
 
 fn queue_config(settings: &SlamNodeSettings) -> QueueConfig {
@@ -127,6 +130,7 @@ impl Core {
             events,
             associations: Vec::new(),
             paused: false,
+            tf: TfBuffer::default(),
         })
     }
 
@@ -235,7 +239,17 @@ impl Core {
             self.counters.ignored_while_paused += 1;
             return;
         }
-        let converted = match convert::detections_from_msg(msg, &self.check) {
+        let frame = &msg.header.frame_id;
+        let use_tf = self.settings.node.use_tf_for_detections && *frame != self.check.base_frame;
+        let frame_in_base = use_tf.then(|| {
+            let stamp = convert::stamp_ns(&msg.header.stamp);
+            self.tf.lookup(&self.check.base_frame, frame, stamp)
+        });
+        let converted = match convert::detections_from_msg_in_frame(
+            msg,
+            &self.check,
+            frame_in_base.as_ref().and_then(|r| r.as_ref().ok()),
+        ) {
             Ok(c) => c,
             Err(reason) => {
                 let detail = match reason {
@@ -245,11 +259,20 @@ impl Core {
                         msg.sensed_data.len(),
                         self.check.max_detections
                     ),
-                    DropReason::DetectionUnexpectedFrame => format!(
-                        "dropped detections in frame `{}`: expected `{}` (the sensor's offset \
-                         goes in sensor_pose_on_robot)",
-                        msg.header.frame_id, self.check.base_frame
-                    ),
+                    DropReason::DetectionUnexpectedFrame => match frame_in_base {
+                        Some(Err(e)) => format!(
+                            "dropped detections in frame `{frame}` at {}: no transform {} → \
+                             {frame} on /tf_static or /tf ({e})",
+                            fmt_stamp(convert::stamp_ns(&msg.header.stamp)),
+                            self.check.base_frame
+                        ),
+                        _ => format!(
+                            "dropped detections in frame `{frame}`: expected `{}` (the \
+                             sensor's offset goes in sensor_pose_on_robot; \
+                             use_tf_for_detections is off)",
+                            self.check.base_frame
+                        ),
+                    },
                     _ => "dropped detections: sensor_pose_on_robot is not finite or has a zero \
                           quaternion"
                         .to_owned(),
@@ -292,6 +315,17 @@ impl Core {
                 self.apply(steps)
             }
             Err(e) => self.queue_error(e),
+        }
+    }
+
+    /// One `TFMessage` from `/tf_static` (`is_static`) or `/tf`.
+    pub fn on_tf(&mut self, msg: &TFMessage, is_static: bool) {
+        for e in self.tf.insert_msg(msg, is_static) {
+            let topic = if is_static { "/tf_static" } else { "/tf" };
+            self.warnings.push((
+                "bad_transform",
+                format!("ignored a transform on {topic}: {e}"),
+            ));
         }
     }
 

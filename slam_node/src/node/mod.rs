@@ -6,6 +6,7 @@
 //! | [`input_queue`] | orders odometry and detections by stamp into filter calls | no |
 //! | [`params`] | parameters: filter keys + node keys, defaults < embedder < files < `-p` | no |
 //! | [`diagnostics`] | drop reasons and counters; the `/diagnostics` statuses | no |
+//! | [`tf_buffer`] | `/tf_static` and `/tf` kept, bounded: the pose of one frame in another, interpolated | no |
 //! | `core` | the node's logic between messages and filter calls | no |
 //! | `offline` | [`OfflineSlamNode`]: that logic fed from a recording | no |
 //! | `record` | parameter `record_bag`: the node's inputs and outputs into a rosbag2 bag | no |
@@ -20,6 +21,8 @@
 //! | `odom` | `nav_msgs/msg/Odometry` | in | `input_reliability` (best effort by default: matches best-effort and reliable publishers), volatile, keep last `odom_qos_depth` (1000) |
 //! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | `input_reliability`, volatile, keep last `detections_qos_depth` (100) |
 //! | `/clock` | `rosgraph_msgs/msg/Clock` | in, only with `use_sim_time` | best effort, keep last 1 |
+//! | `/tf_static` | `tf2_msgs/msg/TFMessage` | in, with `use_tf_for_detections` (default): the pose of a detection's frame in `base_frame` ([`tf_buffer`]) | reliable, transient local, keep last 100 (as tf2_ros) |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` | in, with `use_tf_for_detections`: dynamic transforms, a bounded history (10 s) per edge | reliable, volatile, keep last 100 |
 //! | `slam/pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | out, once per odometry stamp with the final estimate at it (see `Core::pose_due`) | reliable, volatile, keep last 1000 |
 //! | `slam/path` | `nav_msgs/msg/Path` | out, ≤ `path_publish_rate_hz` | reliable, volatile, keep last 10 |
 //! | `slam/landmarks` | `visualization_msgs/msg/MarkerArray` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
@@ -117,8 +120,10 @@ pub mod topics {
     pub const LANDMARKS: &str = "slam/landmarks";
     /// Joint state out.
     pub const STATE: &str = "slam/state";
-    /// `map → odom` out.
+    /// `map → odom` out; with `use_tf_for_detections`, dynamic transforms in as well.
     pub const TF: &str = "/tf";
+    /// Static transforms in (with `use_tf_for_detections`).
+    pub const TF_STATIC: &str = "/tf_static";
     /// Data association of every applied scan out.
     pub const ASSOCIATIONS: &str = "slam/associations";
     /// The node's health out (absolute, like every node's).

@@ -42,8 +42,12 @@ pub struct NodeParams {
     pub map_frame: String,
     /// Frame of the odometry's pose (`header.frame_id` of `odom`).
     pub odom_frame: String,
-    /// Robot frame: `child_frame_id` of `odom` and `header.frame_id` of the detections.
+    /// Robot frame: `child_frame_id` of `odom`, and the frame detections are used in.
     pub base_frame: String,
+    /// Detections in another frame than `base_frame` are used when `/tf_static` or `/tf`
+    /// has `base_frame → frame` (at the detection's stamp): that transform, composed with
+    /// `sensor_pose_on_robot`, is the sensor's mount. Off: such messages are dropped.
+    pub use_tf_for_detections: bool,
     /// `pose_delta` (relative motion of consecutive odometry poses) or `twist`
     /// (`twist.linear.x`, `twist.angular.z` × dt).
     pub odometry_source: OdometrySource,
@@ -104,6 +108,7 @@ impl Default for NodeParams {
             map_frame: "map".into(),
             odom_frame: "odom".into(),
             base_frame: "base_link".into(),
+            use_tf_for_detections: true,
             odometry_source: OdometrySource::PoseDelta,
             sensor_noise_override: None,
             publish_tf: true,

@@ -87,6 +87,21 @@ pub async fn run_slam_node(
         topics::DETECTIONS,
         &det_qos,
     )?;
+    // The pose of a detection's frame in base_frame: tf2_ros listener QoS on both.
+    let (tf_static_qos, tf_listen_qos) = (qos::tf_static_listener(), qos::tf());
+    let tf_subs = if n.use_tf_for_detections {
+        Some((
+            pubsub::create_subscription::<TFMessage>(
+                &mut node,
+                args,
+                topics::TF_STATIC,
+                &tf_static_qos,
+            )?,
+            pubsub::create_subscription::<TFMessage>(&mut node, args, topics::TF, &tf_listen_qos)?,
+        ))
+    } else {
+        None
+    };
     let (pose_qos, path_qos, tf_qos, associations_qos) = (
         qos::sensor_reliable(1000),
         qos::default_qos(),
@@ -152,6 +167,10 @@ pub async fn run_slam_node(
     };
     qos_watch.subscription(&topics.odom, &odom_qos, input_hint);
     qos_watch.subscription(&topics.detections, &det_qos, input_hint);
+    if let Some(((_, tf_static_topic), (_, tf_topic))) = &tf_subs {
+        qos_watch.subscription(tf_static_topic, &tf_static_qos, "");
+        qos_watch.subscription(tf_topic, &tf_listen_qos, "");
+    }
     let volatile_hint = "Subscribe volatile: this topic keeps no history for late joiners.";
     for (topic, q) in [
         (&topics.pose, &pose_qos),
@@ -250,7 +269,25 @@ pub async fn run_slam_node(
         let odom_stream = odom_sub.async_stream();
         let det_stream = det_sub.async_stream();
         let requests = services.requests();
-        futures::pin_mut!(odom_stream, det_stream, requests, shutdown);
+        // Without TF subscriptions, streams that never yield keep the loop below uniform.
+        let (tf_static_stream, tf_stream) = match &tf_subs {
+            Some(((s, _), (d, _))) => (
+                s.async_stream().left_stream(),
+                d.async_stream().left_stream(),
+            ),
+            None => (
+                futures::stream::pending().right_stream(),
+                futures::stream::pending().right_stream(),
+            ),
+        };
+        futures::pin_mut!(
+            odom_stream,
+            det_stream,
+            requests,
+            shutdown,
+            tf_static_stream,
+            tf_stream
+        );
         let mut tick = tokio::time::interval(Duration::from_millis(50));
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         loop {
@@ -280,6 +317,14 @@ pub async fn run_slam_node(
                     }
                     shell.after_input();
                 }
+                Some(r) = tf_static_stream.next() => match r {
+                    Ok((msg, _)) => shell.core.on_tf(&msg, true),
+                    Err(e) => shell.core.on_undecodable(topics::TF_STATIC, format!("{e:?}")),
+                },
+                Some(r) = tf_stream.next() => match r {
+                    Ok((msg, _)) => shell.core.on_tf(&msg, false),
+                    Err(e) => shell.core.on_undecodable(topics::TF, format!("{e:?}")),
+                },
                 Some(request) = requests.next() => {
                     services.serve(request, &mut shell.core, &shell.rosout);
                     shell.after_input();
@@ -336,7 +381,7 @@ pub async fn run_slam_node(
     }
     drop(shell.out);
     drop(shell.rosout);
-    drop((odom_sub, det_sub, services));
+    drop((odom_sub, det_sub, services, tf_subs));
     let clean = ros_runtime::shutdown::close_node(node, spinner, Duration::from_secs(2)).await;
     Ok(SlamNodeSummary {
         clean_shutdown: clean,

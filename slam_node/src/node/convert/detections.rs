@@ -9,6 +9,7 @@ use super::{finite_pose, stamp_ns};
 use crate::config::ObservationNoiseStd;
 use crate::filter::{Observation, SensorSetup};
 use crate::node::diagnostics::DropReason;
+use crate::node::tf_buffer::{planar, transform_from_parts, Transform3};
 use crate::observation_model::SensorMount;
 
 #[cfg(test)]
@@ -17,8 +18,8 @@ mod tests;
 /// What [`detections_from_msg`] checks a message against.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DetectionCheck {
-    /// The only accepted `header.frame_id` (the robot's base frame; the sensor's offset is
-    /// `sensor_pose_on_robot`).
+    /// The robot's base frame: a message in it needs nothing else (the sensor's offset is
+    /// `sensor_pose_on_robot`); a message in another frame needs that frame's pose in it.
     pub base_frame: String,
     /// Messages with more detections are dropped whole.
     pub max_detections: usize,
@@ -65,35 +66,59 @@ fn detection_problem(d: &SingleRangeBearingObservation) -> Option<DropReason> {
     }
 }
 
-/// Checks and converts a detections message.
-///
-/// Whole-message drops (`Err`): more than `max_detections` detections, a `header.frame_id`
-/// other than `base_frame`, a non-finite or zero-quaternion `sensor_pose_on_robot`.
-/// Per-detection drops (listed in [`ConvertedDetections::dropped`], the rest is kept):
-/// NaN/∞ range, yaw or pitch, negative range, yaw outside [−π, π], `id < −1`, and every
-/// copy of an `id` that occurs more than once in the message.
-///
-/// `sensor_pose_on_robot` gives the [`SensorMount`]: x, y and the yaw of its quaternion
-/// (z, roll and pitch are ignored: the model is planar). `yaw` → `bearing_rad`, `range` →
-/// `range_m` (pitch is ignored, the range is used as measured), `id` −1 → `None`.
+/// Checks and converts a detections message in `base_frame`: [`detections_from_msg_in_frame`]
+/// without a transform, so any other frame is dropped.
 pub fn detections_from_msg(
     msg: &ObservationRangeBearing,
     check: &DetectionCheck,
 ) -> Result<ConvertedDetections, DropReason> {
+    detections_from_msg_in_frame(msg, check, None)
+}
+
+/// Checks and converts a detections message; `frame_in_base` is the pose of its
+/// `header.frame_id` in `base_frame` (from TF), used when the frame is another one.
+///
+/// Whole-message drops (`Err`): more than `max_detections` detections, a `header.frame_id`
+/// other than `base_frame` without `frame_in_base`, a non-finite or zero-quaternion
+/// `sensor_pose_on_robot`. Per-detection drops (listed in [`ConvertedDetections::dropped`],
+/// the rest is kept): NaN/∞ range, yaw or pitch, negative range, yaw outside [−π, π],
+/// `id < −1`, and every copy of an `id` that occurs more than once in the message.
+///
+/// `sensor_pose_on_robot` is the sensor's pose in the message's frame. In `base_frame` it
+/// gives the [`SensorMount`] directly: x, y and the yaw of its quaternion (z, roll and pitch
+/// are ignored: the model is planar). In another frame the mount is `frame_in_base ∘
+/// sensor_pose_on_robot`, composed in 3-D, then x, y and yaw of the result
+/// ([`planar`]). `yaw` → `bearing_rad`, `range` → `range_m` (pitch is ignored, the range
+/// is used as measured), `id` −1 → `None`.
+pub fn detections_from_msg_in_frame(
+    msg: &ObservationRangeBearing,
+    check: &DetectionCheck,
+    frame_in_base: Option<&Transform3>,
+) -> Result<ConvertedDetections, DropReason> {
     if msg.sensed_data.len() > check.max_detections {
         return Err(DropReason::TooManyDetections);
     }
-    if msg.header.frame_id != check.base_frame {
+    let in_base = msg.header.frame_id == check.base_frame;
+    if !in_base && frame_in_base.is_none() {
         return Err(DropReason::DetectionUnexpectedFrame);
     }
     let sp = &msg.sensor_pose_on_robot;
     if !finite_pose(sp) {
         return Err(DropReason::BadSensorPose);
     }
-    let mount = SensorMount {
-        x_m: sp.position.x,
-        y_m: sp.position.y,
-        yaw_rad: sp.orientation.yaw(),
+    let mount = match frame_in_base.filter(|_| !in_base) {
+        None => SensorMount {
+            x_m: sp.position.x,
+            y_m: sp.position.y,
+            yaw_rad: sp.orientation.yaw(),
+        },
+        Some(frame) => {
+            let (p, q) = (&sp.position, &sp.orientation);
+            let sensor = transform_from_parts([p.x, p.y, p.z], [q.x, q.y, q.z, q.w])
+                .ok_or(DropReason::BadSensorPose)?;
+            let [x_m, y_m, yaw_rad] = planar(&(frame * sensor));
+            SensorMount { x_m, y_m, yaw_rad }
+        }
     };
     let usable = |v: f64| v.is_finite() && v > 0.0;
     let (noise, noise_fallback) = match check.noise_override {

@@ -33,7 +33,10 @@ mod state;
 use msgs::builtin_interfaces::Time;
 use msgs::geometry_msgs::Pose;
 
-pub use detections::{detections_from_msg, ConvertedDetections, DetectionBatch, DetectionCheck};
+pub use detections::{
+    detections_from_msg, detections_from_msg_in_frame, ConvertedDetections, DetectionBatch,
+    DetectionCheck,
+};
 pub use markers::{
     ellipse_mahalanobis_sq, ellipse_points, ellipse_segments_for, hypothesis_markers,
     landmark_markers, MarkerStyle, NS_ELLIPSES, NS_HYPOTHESES, NS_HYPOTHESIS_ELLIPSES, NS_LABELS,

@@ -225,3 +225,85 @@ fn reset_starts_over_at_the_initial_pose_with_an_empty_map() {
     assert!((c.filter.pose()[0] - 0.5).abs() < 1e-9);
     assert!(c.counters.odometry_accepted >= 5, "counters keep counting");
 }
+
+fn static_mount(parent: &str, child: &str, x: f64, y: f64, yaw: f64) -> TFMessage {
+    use msgs::geometry_msgs::{Transform, TransformStamped, Vector3};
+    let p = Pose::from_xy_yaw(x, y, yaw);
+    TFMessage {
+        transforms: vec![TransformStamped {
+            header: Header::new(Time::ZERO, parent),
+            child_frame_id: child.into(),
+            transform: Transform {
+                translation: Vector3::new(p.position.x, p.position.y, 0.0),
+                rotation: p.orientation,
+            },
+        }],
+    }
+}
+
+#[test]
+fn detections_in_a_mounted_frame_equal_those_in_base_frame_with_the_mount() {
+    let (x, y, yaw) = (0.3, -0.2, 0.4);
+    let scans = [
+        (0.5, vec![(2.0, 0.1, 1), (3.0, -0.4, 2)]),
+        (1.0, vec![(1.6, 0.2, 1), (2.6, -0.5, 2)]),
+    ];
+    let run = |in_camera: bool| {
+        let mut c = Core::new(settings(), None).unwrap();
+        c.on_tf(&static_mount("base_link", "camera_link", x, y, yaw), true);
+        c.on_odometry(&odom(0.0, 0.0));
+        for (t, data) in &scans {
+            c.on_odometry(&odom(*t, 1.0));
+            let mut m = dets(*t, data.clone());
+            if in_camera {
+                m.header.frame_id = "camera_link".into();
+            } else {
+                m.sensor_pose_on_robot = Pose::from_xy_yaw(x, y, yaw);
+            }
+            c.on_detections(&m, 0.0);
+        }
+        assert_eq!(c.counters.dropped_total(), 0, "{:?}", c.take_warnings());
+        c.filter
+    };
+    let (camera, base) = (run(true), run(false));
+    assert_eq!(camera.landmark_count(), 2);
+    for (a, b) in camera.mean().iter().zip(base.mean()) {
+        assert!(
+            (a - b).abs() < 1e-9,
+            "{:?} vs {:?}",
+            camera.mean(),
+            base.mean()
+        );
+    }
+}
+
+#[test]
+fn a_frame_without_a_transform_is_dropped_naming_the_missing_transform() {
+    let mut c = Core::new(settings(), None).unwrap();
+    c.on_tf(&static_mount("base_link", "lidar", 0.1, 0.0, 0.0), true);
+    c.on_odometry(&odom(0.0, 0.0));
+    c.on_odometry(&odom(0.5, 1.0));
+    let mut m = dets(0.5, vec![(2.0, 0.1, 1)]);
+    m.header.frame_id = "camera_link".into();
+    c.on_detections(&m, 0.0);
+    assert_eq!(c.counters.dropped(DropReason::DetectionUnexpectedFrame), 1);
+    let w = c.take_warnings();
+    assert!(
+        w.iter().any(|(k, msg)| *k == "detection_unexpected_frame"
+            && msg.contains("no transform base_link → camera_link on /tf_static or /tf")),
+        "{w:?}"
+    );
+    // With TF for detections off, a known transform is not used either.
+    let mut s = settings();
+    s.node.use_tf_for_detections = false;
+    let mut c = Core::new(s, None).unwrap();
+    c.on_tf(
+        &static_mount("base_link", "camera_link", 0.1, 0.0, 0.0),
+        true,
+    );
+    c.on_detections(&m, 0.0);
+    assert_eq!(c.counters.dropped(DropReason::DetectionUnexpectedFrame), 1);
+    assert!(c.take_warnings()[0]
+        .1
+        .contains("use_tf_for_detections is off"));
+}

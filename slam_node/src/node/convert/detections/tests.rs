@@ -170,3 +170,31 @@ fn bad_detections_are_dropped_with_reasons() {
         Err(DropReason::BadSensorPose)
     );
 }
+
+#[test]
+fn detections_in_a_sensor_frame_take_its_pose_in_the_base_frame() {
+    use nalgebra::{Isometry3, Vector3};
+    // camera_link at (1, 0.5) in base_link, turned 90°; the message's sensor pose
+    // (0.2, −0.1, yaw 0.3) is in camera_link.
+    let camera = Isometry3::new(
+        Vector3::new(1.0, 0.5, 0.3),
+        Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+    );
+    let mut m = msg(vec![det(2.0, 0.5, 4)]);
+    m.header.frame_id = "camera_link".into();
+    let mount = detections_from_msg_in_frame(&m, &check(), Some(&camera))
+        .unwrap()
+        .batch
+        .sensor
+        .mount;
+    let expected = [1.0 + 0.1, 0.5 + 0.2, std::f64::consts::FRAC_PI_2 + 0.3];
+    for (a, b) in [mount.x_m, mount.y_m, mount.yaw_rad].iter().zip(expected) {
+        assert!((a - b).abs() < 1e-12, "{mount:?} vs {expected:?}");
+    }
+    // In base_frame the transform is not used: today's mount exactly.
+    m.header.frame_id = "base_link".into();
+    assert_eq!(
+        detections_from_msg_in_frame(&m, &check(), Some(&camera)),
+        detections_from_msg(&m, &check())
+    );
+}
