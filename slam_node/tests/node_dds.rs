@@ -519,3 +519,152 @@ async fn remapped_and_namespaced_node_drops_bad_input() {
     drop((odom_pub, det_pub, pose_sub, diag_sub));
     feeder.close().await;
 }
+
+/// The mount of the camera in the TF tests: `base_link → camera_link` (x, y, z, yaw).
+const CAMERA: [f64; 4] = [0.4, -0.25, 0.3, 0.6];
+
+/// `detections(k, pose)` measured by a camera at [`CAMERA`]: in `camera_link` with an
+/// identity `sensor_pose_on_robot` (`in_camera`), or the same numbers in `base_link` with the
+/// mount as `sensor_pose_on_robot`.
+fn camera_detections(k: usize, pose: [f64; 3], in_camera: bool) -> ObservationRangeBearing {
+    let [cx, cy, cz, cyaw] = CAMERA;
+    let (s, c) = pose[2].sin_cos();
+    let camera = [
+        pose[0] + c * cx - s * cy,
+        pose[1] + s * cx + c * cy,
+        pose[2] + cyaw,
+    ];
+    let mut m = detections(k, camera);
+    if in_camera {
+        m.header.frame_id = "camera_link".into();
+    } else {
+        m.sensor_pose_on_robot = Pose::from_xy_yaw(cx, cy, cyaw);
+        m.sensor_pose_on_robot.position.z = cz;
+    }
+    m
+}
+
+fn camera_mount() -> TFMessage {
+    use msgs::geometry_msgs::{Transform, TransformStamped, Vector3};
+    let [x, y, z, yaw] = CAMERA;
+    TFMessage {
+        transforms: vec![TransformStamped {
+            header: Header::new(Time::ZERO, "base_link"),
+            child_frame_id: "camera_link".into(),
+            transform: Transform {
+                translation: Vector3::new(x, y, z),
+                rotation: msgs::geometry_msgs::Quaternion::from_yaw(yaw),
+            },
+        }],
+    }
+}
+
+/// Feeds 20 steps of odometry and a camera scan every 5th into a fresh slam node on
+/// `domain`, after the camera's mount on `/tf_static` when `publish_mount`; returns the
+/// node's summary.
+async fn feed_camera(
+    domain: u16,
+    in_camera: bool,
+    publish_mount: bool,
+) -> slam_node::node::SlamNodeSummary {
+    let mut running = start_node(
+        domain,
+        &[
+            "--ros-args",
+            "-p",
+            "odometry_source:=twist",
+            "-p",
+            "motion_model:=velocity",
+        ],
+    );
+    wait_progress(&mut running.progress, |p| p.ready).await;
+    let ctx = localhost_context(domain);
+    let Feeder {
+        node: mut feeder,
+        odom: odom_pub,
+        detections: det_pub,
+        pose: pose_sub,
+        tf: tf_sub,
+    } = Feeder::connect(&ctx, ["odom", "landmark_detections", "slam/pose"], 1000).await;
+    let (mount_pub, mount_topic) = pubsub::create_publisher::<TFMessage>(
+        &mut feeder,
+        &RosArgs::default(),
+        "/tf_static",
+        &qos::tf_static(),
+    )
+    .unwrap();
+    if publish_mount {
+        wait_subscriber(&feeder, &mount_pub, &mount_topic).await;
+        mount_pub.async_publish(camera_mount()).await.unwrap();
+        wait_progress(&mut running.progress, |p| {
+            p.counters.static_transform_messages == 1
+        })
+        .await;
+    }
+    let steps = 20;
+    let poses = truth(steps);
+    let mut scans = 0;
+    for (k, pose) in poses.iter().enumerate() {
+        odom_pub.async_publish(odometry(k, *pose)).await.unwrap();
+        if k > 0 && k % 5 == 0 {
+            let at = k as i64 * DT_NS;
+            wait_progress(&mut running.progress, |p| p.last_odometry_ns == Some(at)).await;
+            scans += 1;
+            det_pub
+                .async_publish(camera_detections(k, *pose, in_camera))
+                .await
+                .unwrap();
+            wait_progress(&mut running.progress, |p| {
+                p.counters.detection_messages_received == scans
+            })
+            .await;
+        }
+    }
+    let last_ns = steps as i64 * DT_NS;
+    wait_progress(&mut running.progress, |p| {
+        p.last_odometry_ns == Some(last_ns)
+    })
+    .await;
+    let _ = running.stop.send(());
+    let summary = running.task.await.unwrap().expect("slam node failed");
+    drop((odom_pub, det_pub, pose_sub, tf_sub, mount_pub));
+    feeder.close().await;
+    summary
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs a private network namespace: run scripts/test.sh"]
+async fn detections_in_a_camera_frame_use_the_mount_from_tf_static() {
+    require_private_netns();
+    let camera = feed_camera(161, true, true).await;
+    let base = feed_camera(162, false, false).await;
+    for s in [&camera, &base] {
+        assert_eq!(s.counters.dropped_total(), 0, "{:?}", s.counters);
+        assert_eq!(s.counters.detection_messages_applied, 4);
+    }
+    assert_eq!(camera.filter.landmark_count(), 3);
+    let (a, b) = (camera.filter.mean(), base.filter.mean());
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert!(
+            (x - y).abs() < 1e-9,
+            "camera frame {a:?} vs base frame {b:?}"
+        );
+    }
+    // Noise-free input: both on the true pose.
+    let end = truth(20)[20];
+    assert!(
+        (a[0] - end[0]).abs() < 1e-6 && (a[1] - end[1]).abs() < 1e-6,
+        "{a:?}"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs a private network namespace: run scripts/test.sh"]
+async fn detections_in_a_frame_without_a_transform_are_dropped() {
+    require_private_netns();
+    let s = feed_camera(163, true, false).await;
+    assert_eq!(s.counters.dropped(DropReason::DetectionUnexpectedFrame), 4);
+    assert_eq!(s.counters.detection_messages_applied, 0);
+    assert_eq!(s.filter.landmark_count(), 0);
+}

@@ -320,6 +320,10 @@ impl Core {
 
     /// One `TFMessage` from `/tf_static` (`is_static`) or `/tf`.
     pub fn on_tf(&mut self, msg: &TFMessage, is_static: bool) {
+        match is_static {
+            true => self.counters.static_transform_messages += 1,
+            false => self.counters.transform_messages += 1,
+        }
         for e in self.tf.insert_msg(msg, is_static) {
             let topic = if is_static { "/tf_static" } else { "/tf" };
             self.warnings.push((

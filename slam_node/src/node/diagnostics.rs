@@ -26,7 +26,8 @@ pub enum DropReason {
     OdometryStampNotIncreasing,
     /// Detections: more than `max_detections_per_message` in one message.
     TooManyDetections,
-    /// Detections: `header.frame_id` is not `base_frame`.
+    /// Detections: `header.frame_id` is not `base_frame`, and no transform `base_frame →
+    /// frame_id` is known at the stamp (or `use_tf_for_detections` is off).
     DetectionUnexpectedFrame,
     /// Detections: `sensor_pose_on_robot` is not finite or its quaternion is zero.
     BadSensorPose,
@@ -137,6 +138,11 @@ pub struct Counters {
     pub predictions: u64,
     /// Detection messages ignored because mapping was paused (`~/pause`).
     pub ignored_while_paused: u64,
+    /// `TFMessage`s received on `/tf_static` (with `use_tf_for_detections`).
+    pub static_transform_messages: u64,
+    /// `TFMessage`s received on `/tf` (with `use_tf_for_detections`; the node's own map →
+    /// odom among them).
+    pub transform_messages: u64,
     /// Drops per reason (messages for whole-message reasons, detections otherwise).
     pub dropped: BTreeMap<DropReason, u64>,
 }

@@ -317,14 +317,20 @@ pub async fn run_slam_node(
                     }
                     shell.after_input();
                 }
-                Some(r) = tf_static_stream.next() => match r {
-                    Ok((msg, _)) => shell.core.on_tf(&msg, true),
-                    Err(e) => shell.core.on_undecodable(topics::TF_STATIC, format!("{e:?}")),
-                },
-                Some(r) = tf_stream.next() => match r {
-                    Ok((msg, _)) => shell.core.on_tf(&msg, false),
-                    Err(e) => shell.core.on_undecodable(topics::TF, format!("{e:?}")),
-                },
+                Some(r) = tf_static_stream.next() => {
+                    match r {
+                        Ok((msg, _)) => shell.core.on_tf(&msg, true),
+                        Err(e) => shell.core.on_undecodable(topics::TF_STATIC, format!("{e:?}")),
+                    }
+                    shell.after_input();
+                }
+                Some(r) = tf_stream.next() => {
+                    match r {
+                        Ok((msg, _)) => shell.core.on_tf(&msg, false),
+                        Err(e) => shell.core.on_undecodable(topics::TF, format!("{e:?}")),
+                    }
+                    shell.after_input();
+                }
                 Some(request) = requests.next() => {
                     services.serve(request, &mut shell.core, &shell.rosout);
                     shell.after_input();
