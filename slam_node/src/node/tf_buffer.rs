@@ -9,7 +9,7 @@
 //! the publishers send. A lookup composes the full 3-D transforms along the chain
 //! `target → common ancestor → source` and interpolates each dynamic edge at the requested
 //! time (linear in translation, slerp in rotation); it never extrapolates. A planar user
-//! takes x, y and the yaw of the result ([`Transform3::planar`]).
+//! takes x, y and the yaw of the result ([`planar`]).
 
 use std::collections::{HashMap, VecDeque};
 
