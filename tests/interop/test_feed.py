@@ -36,7 +36,7 @@ def odom_pose(map_pose):
     return (A * Transform.from_xy_yaw(*map_pose)).xy_yaw()
 
 
-def handshake(feed, launcher, world, ids=True):
+def handshake(feed, launcher, world, ids=True, make_scan=scan_msg):
     """Publishes the first odometry and a scan at the same stamp t0, and waits until
     slam_node has turned each into an output (slam/pose, then slam/state with landmarks).
 
@@ -55,18 +55,22 @@ def handshake(feed, launcher, world, ids=True):
         stamp_ns(m.header.stamp) == T0_NS for m in feed.pose.msgs), 15,
         "slam/pose at t0 (the first odometry)", on_timeout=launcher.describe)
     rng = __import__("random").Random(world.seed + 1)
-    feed.publish("scan", scan_msg(T0_NS, world.scan(pose, rng, ids), world))
+    feed.publish("scan", make_scan(T0_NS, world.scan(pose, rng, ids), world))
     wait_until(lambda: launcher.assert_alive() or any(
         stamp_ns(m.header.stamp) == T0_NS and len(m.landmark_ids) > 0 for m in feed.state.msgs),
         15, "slam/state with landmarks at t0 (the first scan)", on_timeout=launcher.describe)
 
 
-def run_feed(peer, launcher, world, ids=True, extra=None, ns="", best_effort=False):
+def run_feed(peer, launcher, world, ids=True, extra=None, ns="", best_effort=False,
+             make_scan=scan_msg, before=None):
     """Publishes the world's events (odometry in the odom frame) and waits for the estimate
-    at the final stamp. `extra(k, ev, feed)` may publish more after event k."""
+    at the final stamp. `extra(k, ev, feed)` may publish more after event k; `make_scan`
+    builds each detections message; `before(feed)` runs once the feed has matched."""
     feed = Feed(peer, ns, best_effort)
     feed.wait_matched(launcher)
-    handshake(feed, launcher, world, ids)
+    if before:
+        before(feed)
+    handshake(feed, launcher, world, ids, make_scan)
     events = world.events(STEPS, ids=ids)
     for k, ev in enumerate(events):
         if k == 0:
@@ -76,7 +80,7 @@ def run_feed(peer, launcher, world, ids=True, extra=None, ns="", best_effort=Fal
             feed.publish("odom", odom_msg(t, odom_pose(pose), v, w))
         else:
             _, t, dets = ev
-            feed.publish("scan", scan_msg(t, dets, world))
+            feed.publish("scan", make_scan(t, dets, world))
         if extra:
             extra(k, ev, feed)
     final = events[-1][1]

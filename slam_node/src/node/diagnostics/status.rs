@@ -178,6 +178,11 @@ impl StatusWindow {
                 "detection messages received",
                 c.detection_messages_received.to_string(),
             ),
+            KeyValue::new(
+                "/tf_static messages received",
+                c.static_transform_messages.to_string(),
+            ),
+            KeyValue::new("/tf messages received", c.transform_messages.to_string()),
             KeyValue::new("paused", s.paused.to_string()),
             KeyValue::new(
                 "detection messages ignored while paused",
