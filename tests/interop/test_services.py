@@ -137,3 +137,60 @@ def test_set_pose_and_initialpose_from_rclpy(peer, launcher):
                "slam/state at the pose from /initialpose", check=launcher.assert_alive)
     assert np.allclose(newest_state().mean[3:], landmarks, atol=0, rtol=0)
     assert slam.alive()
+
+
+def test_sim_node_pause_and_step_walk_prediction_then_observation(peer, launcher):
+    """sim_node's `~/pause`, `~/step` and `~/resume` from rclpy: paused, nothing goes out;
+    each step publishes exactly one phase, the prediction (odom) or the observation
+    (landmark_detections at the same stamp), and says which."""
+    from mrpt_msgs.msg import ObservationRangeBearing
+    from nav_msgs.msg import Odometry
+
+    from conftest import CONFIG_DIR, qos_reliable
+
+    odom = peer.record(Odometry, "/odom", qos_reliable(1000))
+    dets = peer.record(ObservationRangeBearing, "/landmark_detections", qos_reliable(1000))
+    sim = launcher.start("sim_node", ros_args=[
+        "--params-file", CONFIG_DIR / "sim_node.yaml", "-p", "speed:=2.0",
+        "-p", "evaluate:=false", "-p", "flow_control.pose_topics:=[]",
+        "-p", "flow_control.state_topics:=[]"])
+    r = call(peer, "/sim_node/step")
+    assert not r.success and "not paused" in r.message, r.message
+    wait_until(lambda: len(odom) >= 4, 30, "sim_node's odometry", check=launcher.assert_alive)
+
+    assert call(peer, "/sim_node/pause").success
+    time.sleep(0.5)  # what was already on the wire
+    held = (len(odom), len(dets))
+    time.sleep(1.5)
+    assert (len(odom), len(dets)) == held, "sim_node published while paused"
+
+    def stamp(m):
+        return m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+
+    phases = []
+    for _ in range(12):
+        before = (len(odom), len(dets))
+        r = call(peer, "/sim_node/step")
+        assert r.success, r.message
+        wait_until(lambda: (len(odom), len(dets)) != before, 10, "the stepped message")
+        time.sleep(0.3)  # nothing else follows
+        after = (len(odom), len(dets))
+        if r.message.startswith("published the prediction"):
+            assert after == (before[0] + 1, before[1]), (r.message, before, after)
+            phases.append(("prediction", stamp(odom.msgs[-1])))
+        else:
+            assert r.message.startswith("published the observation"), r.message
+            assert after == (before[0], before[1] + 1), (r.message, before, after)
+            phases.append(("observation", stamp(dets.msgs[-1])))
+    kinds = [k for k, _ in phases]
+    assert "observation" in kinds and "prediction" in kinds, kinds
+    for (k0, t0), (k1, t1) in zip(phases, phases[1:]):
+        if k1 == "observation":
+            assert k0 == "prediction" and t1 == t0, phases  # the scan of the step just predicted
+        else:
+            assert t1 > t0, phases
+
+    assert call(peer, "/sim_node/resume").success
+    n = len(odom)
+    wait_until(lambda: len(odom) > n + 3, 15, "odometry after resume", check=launcher.assert_alive)
+    assert sim.alive()

@@ -46,8 +46,10 @@ use ros_runtime::{pubsub, qos, shutdown, LogLevel, NodeIdentity, RosArgs, Runtim
 use tokio::sync::watch;
 
 pub(in crate::node) mod flow;
+mod gate;
 
 use self::flow::{secs, wait_for_subscribers, Out, Pacing, StampWatch};
+use self::gate::StepServices;
 use super::convert::{self, DeadReckoning, Frames, StepClock, StepStamps};
 use super::params::SimNodeParams;
 use super::scenario::NodeScenario;
@@ -255,6 +257,7 @@ struct Io {
     clock: Option<ClockPublisher>,
     pose_watches: Vec<StampWatch<PoseWithCovarianceStamped>>,
     state_watches: Vec<StampWatch<SlamState>>,
+    services: StepServices,
 }
 
 impl Io {
@@ -310,6 +313,7 @@ fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, 
         depth,
         |m: &SlamState| m.header.stamp.to_nanos(),
     )?;
+    let services = StepServices::create(node, args)?;
     Ok(Io {
         odom,
         detections,
@@ -319,6 +323,7 @@ fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, 
         clock,
         pose_watches,
         state_watches,
+        services,
     })
 }
 
@@ -430,8 +435,12 @@ async fn simulate(
     while let Some(step) = sim.step() {
         let k = sim.steps_done();
         let stamp = clock.stamp(k);
+        // Paused (`~/pause`): held here until `~/step` or `~/resume`.
+        let prediction_step = io.services.before(rosout).await;
         if params.speed > 0.0 {
-            let due = started + Duration::from_secs_f64(step.time_s / params.speed);
+            let due = started
+                + io.services.gate.paused_total(Instant::now())
+                + Duration::from_secs_f64(step.time_s / params.speed);
             tokio::time::sleep_until(due.into()).await;
         }
         // The previous scan must have been applied before any later input goes out: the
@@ -469,7 +478,18 @@ async fn simulate(
                 rosout,
             )
             .await?;
+        if let Some(id) = prediction_step {
+            io.services.published(
+                id,
+                format!(
+                    "published the prediction: odom at t = {} s",
+                    convert::format_stamp(stamp)
+                ),
+                rosout,
+            );
+        }
         if let Some(scan) = &step.scan {
+            let observation_step = io.services.before(rosout).await;
             io.detections
                 .send(
                     convert::detections_msg(stamp, frames, scan, &cfg.sensor),
@@ -481,6 +501,17 @@ async fn simulate(
             summary.scans += 1;
             detections += scan.detections.len() as u64;
             last_scan_ns = Some(stamp.to_nanos());
+            if let Some(id) = observation_step {
+                io.services.published(
+                    id,
+                    format!(
+                        "published the observation: {} detections at t = {} s",
+                        scan.detections.len(),
+                        convert::format_stamp(stamp)
+                    ),
+                    rosout,
+                );
+            }
         }
         io.tf
             .send(
