@@ -24,7 +24,7 @@ slam_node:
     base_frame: base_link
     use_tf_for_detections: true         # detections in another frame: its pose in base_frame
                                         # from /tf_static or /tf is the sensor mount
-    odometry_source: pose_delta         # pose_delta | twist
+    odometry_source: pose_delta         # pose_delta | twist | tf (odom -> base_link on /tf)
     # sensor_noise_override: { range_m: 0.1, bearing_rad: 0.0349 }  # instead of the messages' σ
     publish_tf: true                    # map -> odom on /tf
     map_publish_rate_hz: 2.0            # slam/landmarks + slam/state; 0 = every detection

@@ -15,7 +15,7 @@ use msgs::visualization_msgs::MarkerArray;
 use super::convert::{self, DetectionCheck, MarkerStyle, PathBuffer};
 use super::diagnostics::status::UpdateTimes;
 use super::diagnostics::{Counters, DropReason};
-use super::input_queue::{InputQueue, QueueConfig, QueueError, Release, Step};
+use super::input_queue::{InputQueue, OdometrySource, QueueConfig, QueueError, Release, Step};
 use super::params::SlamNodeSettings;
 use super::tf_buffer::TfBuffer;
 use super::FilterEvent;
@@ -233,6 +233,17 @@ impl Core {
     pub fn on_odometry(&mut self, msg: &Odometry) {
         self.counters.odometry_received += 1;
         let n = &self.settings.node;
+        if n.odometry_source == OdometrySource::Tf {
+            self.warnings.push((
+                "odometry_topic_ignored",
+                format!(
+                    "ignored a message on the odometry topic: odometry_source is tf (the \
+                     {} → {} transform on /tf)",
+                    n.odom_frame, n.base_frame
+                ),
+            ));
+            return;
+        }
         let sample = match convert::odometry_from_msg(msg, &n.odom_frame, &n.base_frame) {
             Ok(s) => s,
             Err(reason) => {
@@ -247,6 +258,10 @@ impl Core {
                 return;
             }
         };
+        self.accept_odometry(sample);
+    }
+
+    fn accept_odometry(&mut self, sample: convert::OdometrySample) {
         match self.queue.push_odometry(sample) {
             Ok(steps) => {
                 self.counters.odometry_accepted += 1;
@@ -355,6 +370,16 @@ impl Core {
                 "bad_transform",
                 format!("ignored a transform on {topic}: {e}"),
             ));
+        }
+        if !is_static && self.settings.node.odometry_source == OdometrySource::Tf {
+            for sample in convert::odometry_from_tf(
+                msg,
+                &self.settings.node.odom_frame,
+                &self.settings.node.base_frame,
+            ) {
+                self.counters.odometry_received += 1;
+                self.accept_odometry(sample);
+            }
         }
     }
 

@@ -48,8 +48,9 @@ pub struct NodeParams {
     /// has `base_frame → frame` (at the detection's stamp): that transform, composed with
     /// `sensor_pose_on_robot`, is the sensor's mount. Off: such messages are dropped.
     pub use_tf_for_detections: bool,
-    /// `pose_delta` (relative motion of consecutive odometry poses) or `twist`
-    /// (`twist.linear.x`, `twist.angular.z` × dt).
+    /// `pose_delta` (relative motion of consecutive odometry poses), `twist`
+    /// (`twist.linear.x`, `twist.angular.z` × dt) or `tf` (pose deltas of the
+    /// `odom_frame → base_frame` transform on `/tf`).
     pub odometry_source: OdometrySource,
     /// When set (`{range_m, bearing_rad}`), used instead of the detections' own
     /// `sensor_std_range` / `sensor_std_yaw`.

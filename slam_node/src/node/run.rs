@@ -22,6 +22,7 @@ use ros_runtime::{clock, pubsub, qos, RateLimitedLog, RosClock, Rosout, RuntimeE
 use super::core::Core;
 use super::diagnostics::status::StatusWindow;
 use super::diagnostics::Counters;
+use super::input_queue::OdometrySource;
 use super::record::NodeRecorder;
 use super::services::{self, Services};
 use super::shell::{Outputs, Shell, Throttle};
@@ -89,7 +90,8 @@ pub async fn run_slam_node(
     )?;
     // The pose of a detection's frame in base_frame: tf2_ros listener QoS on both.
     let (tf_static_qos, tf_listen_qos) = (qos::tf_static_listener(), qos::tf());
-    let tf_subs = if n.use_tf_for_detections {
+    // TF carries the sensor mounts and, with `odometry_source: tf`, the odometry.
+    let tf_subs = if n.use_tf_for_detections || n.odometry_source == OdometrySource::Tf {
         Some((
             pubsub::create_subscription::<TFMessage>(
                 &mut node,

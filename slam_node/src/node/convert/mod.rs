@@ -42,7 +42,7 @@ pub use markers::{
     landmark_markers, MarkerStyle, NS_ELLIPSES, NS_HYPOTHESES, NS_HYPOTHESIS_ELLIPSES, NS_LABELS,
     NS_MEANS,
 };
-pub use odometry::{motion_input_from_twist, odometry_from_msg, OdometrySample};
+pub use odometry::{motion_input_from_twist, odometry_from_msg, odometry_from_tf, OdometrySample};
 pub use pose::{
     map_to_odom, planar_covariance, planar_pose_from_msg, pose_covariance_6x6, pose_msg,
     tf_message, PathBuffer, PLANAR_VARIANCE,

@@ -1,6 +1,8 @@
-//! `nav_msgs/Odometry` in, and the motion input of an interval from a measured twist.
+//! `nav_msgs/Odometry` (or the `odom → base` transform on `/tf`) in, and the motion input of
+//! an interval from a measured twist.
 
 use msgs::nav_msgs::Odometry;
+use msgs::tf2_msgs::TFMessage;
 
 use super::{finite_pose, stamp_ns};
 use crate::config::MotionModelKind;
@@ -45,6 +47,34 @@ pub fn odometry_from_msg(
         v_mps: twist.linear.x,
         omega_radps: twist.angular.z,
     })
+}
+
+/// The `odom_frame → base_frame` transforms of a `/tf` message as odometry samples (pose
+/// only: `odometry_source: tf` takes pose deltas), in message order. Frame names compare
+/// without a leading `/`, as tf2 does; non-finite transforms are skipped (the TF buffer
+/// warns about them).
+pub fn odometry_from_tf(
+    msg: &TFMessage,
+    odom_frame: &str,
+    base_frame: &str,
+) -> Vec<OdometrySample> {
+    let bare = |f: &str| f.trim_start_matches('/').to_owned();
+    let (odom, base) = (bare(odom_frame), bare(base_frame));
+    msg.transforms
+        .iter()
+        .filter(|t| bare(&t.header.frame_id) == odom && bare(&t.child_frame_id) == base)
+        .filter_map(|t| {
+            let (p, q) = (&t.transform.translation, &t.transform.rotation);
+            let pose = [p.x, p.y, q.yaw()];
+            let norm = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+            (pose.iter().all(|v| v.is_finite()) && norm > 1e-12).then_some(OdometrySample {
+                stamp_ns: stamp_ns(&t.header.stamp),
+                pose,
+                v_mps: 0.0,
+                omega_radps: 0.0,
+            })
+        })
+        .collect()
 }
 
 /// The filter's prediction input from a measured speed `v_mps` and turn rate

@@ -341,3 +341,49 @@ fn a_frame_without_a_transform_is_dropped_naming_the_missing_transform() {
         .1
         .contains("use_tf_for_detections is off"));
 }
+
+#[test]
+fn odometry_from_tf_gives_the_pose_delta_estimate_and_the_topic_is_ignored() {
+    use crate::node::input_queue::OdometrySource;
+    use msgs::geometry_msgs::{Transform, TransformStamped, Vector3};
+    let with = |source| {
+        let mut s = settings();
+        s.node.odometry_source = source;
+        Core::new(s, None).unwrap()
+    };
+    let (mut by_topic, mut by_tf) = (with(OdometrySource::PoseDelta), with(OdometrySource::Tf));
+    for k in 0..6 {
+        let t = 0.5 * k as f64;
+        let o = odom(t, 1.0);
+        let p = &o.pose.pose;
+        let tf = TFMessage {
+            transforms: vec![TransformStamped {
+                header: Header::new(o.header.stamp, "odom"),
+                child_frame_id: "/base_link".into(),
+                transform: Transform {
+                    translation: Vector3::new(p.position.x, p.position.y, 0.0),
+                    rotation: p.orientation,
+                },
+            }],
+        };
+        by_topic.on_odometry(&o);
+        by_tf.on_tf(&tf, false);
+        by_tf.on_odometry(&o); // ignored: the odometry is the transform
+        if k % 2 == 1 {
+            let d = dets(t, vec![(2.0, 0.1, 1), (3.0, -0.4, 2)]);
+            by_topic.on_detections(&d, 0.0);
+            by_tf.on_detections(&d, 0.0);
+        }
+    }
+    assert_eq!(by_tf.filter.landmark_count(), 2);
+    assert_eq!(by_tf.filter.mean(), by_topic.filter.mean());
+    assert_eq!(
+        by_tf.filter.covariance_matrix(),
+        by_topic.filter.covariance_matrix()
+    );
+    assert_eq!(by_tf.counters.odometry_accepted, 6);
+    assert!(by_tf
+        .take_warnings()
+        .iter()
+        .any(|(k, m)| *k == "odometry_topic_ignored" && m.contains("odometry_source is tf")));
+}

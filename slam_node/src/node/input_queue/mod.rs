@@ -73,6 +73,9 @@ pub enum OdometrySource {
     /// robots: the pose integrates every wheel tick, the twist is an instantaneous sample).
     #[default]
     PoseDelta,
+    /// Pose deltas of the `odom_frame → base_frame` transform on `/tf`, for drivers that
+    /// publish odometry only as TF; the `odom` topic is then ignored.
+    Tf,
 }
 
 /// Why a detection was released to the filter.

@@ -29,7 +29,7 @@ pub(super) fn interval_motion(
     let dt = dt_between(a, b);
     match config.source {
         OdometrySource::Twist => motion_input_from_twist(s.v_mps, s.omega_radps, dt, config.model),
-        OdometrySource::PoseDelta => {
+        OdometrySource::PoseDelta | OdometrySource::Tf => {
             let (ds, dtheta) = pose_delta(o.pose, s.pose);
             match config.model {
                 MotionModelKind::Velocity => {
