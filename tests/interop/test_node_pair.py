@@ -110,7 +110,9 @@ class PairRun:
         remap = ["-r", f"__ns:={NS}", "-r", "landmark_detections:=sensors/landmarks"]
         self.slam = self.launcher.start("slam_node", ros_args=[
             *remap, "--params-file", CONFIG_DIR / "slam_node.yaml", "--params-file", params_file,
-            "-p", "use_sim_time:=true"])
+            # Reliable, as the demo: the simulator's first samples can go out before
+            # slam_node has matched its writers, and only a reliable reader gets them again.
+            "-p", "use_sim_time:=true", "-p", "input_reliability:=reliable"])
         # slam_node's outputs must be matched before the simulator starts; the simulator
         # itself waits for its two subscribers (slam_node and us).
         for topic in (f"{NS}/slam/pose", f"{NS}/slam/path", f"{NS}/slam/state",

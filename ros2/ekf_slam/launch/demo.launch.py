@@ -30,7 +30,9 @@ def generate_launch_description():
         executable="slam_node",
         name="slam_node",
         parameters=[PathJoinSubstitution([config, "slam_node.yaml"]),
-                    {"use_sim_time": True}],
+                    # Reliable, as the in-process demo: the simulator's first samples can go
+                    # out before slam_node has matched its writers.
+                    {"use_sim_time": True, "input_reliability": "reliable"}],
         output="screen",
     )
     rviz = Node(
