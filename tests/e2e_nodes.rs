@@ -103,11 +103,15 @@ async fn foreign_publisher_feeds_the_slam_node_and_gets_the_right_map() {
     require_private_netns();
     let domain = 175;
     // A robot's slam node: default parameters (pose-delta odometry, the detector's own
-    // σ), except the start pose and a faster map output.
+    // σ), except the start pose, a faster map output and reliable input. The driver
+    // publishes as soon as it has matched, and a best-effort reader loses what arrives
+    // before it has matched the writer in turn; the test follows every message.
     let options = SlamNodeOptions::new(RosArgs::default())
         .with_param("initial_pose", robot(0.0))
         .unwrap()
         .with_param("map_publish_rate_hz", 0.0)
+        .unwrap()
+        .with_param("input_reliability", "reliable")
         .unwrap();
     let mut slam = start_slam(domain, options);
     wait_progress(&mut slam.progress, |p| p.ready).await;
@@ -242,6 +246,9 @@ async fn late_subscriber_gets_the_latched_ground_truth_and_map() {
         .with_param("use_sim_time", true)
         .unwrap()
         .with_param("map_publish_rate_hz", 0.0)
+        .unwrap()
+        // Every simulated sample, as in the demo.
+        .with_param("input_reliability", "reliable")
         .unwrap();
     let mut slam = start_slam(domain, options);
     wait_progress(&mut slam.progress, |p| p.ready).await;
