@@ -50,11 +50,13 @@ pub struct CalibrateArgs {
     /// Calibration window, s [default: the scenario's `calibration_end_s`, else 600].
     #[arg(long)]
     pub window_s: Option<f64>,
-    /// Innovation gate probability during the fit (each rejection costs ½ χ²₂(p)).
-    #[arg(long, default_value_t = 0.999)]
-    pub gate: f64,
-    /// Filter passes at most.
-    #[arg(long, default_value_t = 150)]
+    /// Innovation gate probability during the fit (each rejection costs ½ χ²₂(p))
+    /// [default: the scenario's `innovation_gate_probability`, else 0.999].
+    #[arg(long)]
+    pub gate: Option<f64>,
+    /// Filter passes at most (Nelder–Mead over five parameters converges in 130–210 on
+    /// the MR.CLAM robots).
+    #[arg(long, default_value_t = 400)]
     pub max_evals: usize,
     /// Write the calibrated scenario (the input with the fitted filter noise) here.
     #[arg(long)]
@@ -69,13 +71,19 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         .window_s
         .or(scenario.dataset.calibration_end_s)
         .unwrap_or(600.0);
+    // The fit gates as the scenario's filter does, so the fitted noise is the one that
+    // filter needs.
+    let gate = args
+        .gate
+        .or(scenario.filter.innovation_gate_probability)
+        .unwrap_or(0.999);
     let started = std::time::Instant::now();
     let cal = calibrate::calibrate(
         &input,
         &scenario.filter,
         &CalibrationOptions {
             window_s,
-            gate_probability: args.gate,
+            gate_probability: gate,
             max_evals: args.max_evals,
         },
     )?;
@@ -87,11 +95,11 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         cal.cost_start,
         cal.cost_fitted
     );
-    let yaml = calibrate::filter_yaml(&cal.fitted, args.gate);
+    let yaml = calibrate::filter_yaml(&cal.fitted, gate);
     println!("filter:\n{yaml}");
     let mut calibrated = scenario.clone();
     calibrated.filter = cal.fitted.apply(&scenario.filter);
-    calibrated.filter.innovation_gate_probability = Some(args.gate);
+    calibrated.filter.innovation_gate_probability = Some(gate);
     calibrated.dataset.calibration_end_s = Some(window_s);
     let run = dataset_run::run_on(&calibrated, input)?;
     let report = DatasetReport::new(&run);

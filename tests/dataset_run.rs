@@ -51,7 +51,9 @@ fn excerpt_known_ids_maps_better_than_odometry_and_scores_against_groundtruth() 
     assert_eq!(slam.landmarks_total, 15);
     assert_eq!(slam.landmark_errors.len() as f64, slam.map_size);
     // the excerpt carries groundtruth: pose scores are there
-    assert!(slam.nees_mean.unwrap().is_finite());
+    // Scored in the frame of the true start pose, the pose is consistent with its covariance.
+    let in_band = slam.nees_in_band_fraction.unwrap();
+    assert!(in_band >= 0.9, "pose NEES in band on {in_band} of the steps");
     let nis = slam.nis_mean.unwrap();
     assert!((0.3..3.0).contains(&nis), "NIS/dof {nis}");
     assert!(slam.nis_held_out_mean.is_some());
@@ -110,7 +112,14 @@ fn run_command_dispatches_a_dataset_scenario() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The real Dataset 1: every robot with known IDs maps better than odometry only.
+/// Aligned map RMS, m, of two references on Dataset 1, robots 1–5 (docs/real_data_notes.md,
+/// `scripts/dataset/`): a plain numpy EKF-SLAM with fixed noise and a χ² gate, and the
+/// batch optimum of the whole run (Levenberg–Marquardt, Huber kernel).
+const PLAIN_EKF_MAP_RMS: [f64; 5] = [0.106, 0.045, 0.091, 0.124, 0.136];
+const BATCH_MAP_RMS: [f64; 5] = [0.101, 0.050, 0.105, 0.121, 0.130];
+
+/// The real Dataset 1: every robot with known IDs maps every landmark, better than odometry
+/// only and than the plain EKF, and within 10 % of the batch optimum.
 #[test]
 fn real_dataset1_known_ids_beats_odometry_only_on_every_robot() {
     for robot in 1..=5 {
@@ -120,7 +129,18 @@ fn real_dataset1_known_ids_beats_odometry_only_on_every_robot() {
         let (slam, odo) = (&r.methods[0], &r.methods[1]);
         let (a, b) = (slam.map_rms_m.unwrap(), odo.map_rms_m.unwrap());
         assert!(a < b, "robot {robot}: EKF {a} vs odometry only {b}");
-        assert!(a < 0.2, "robot {robot}: EKF map RMS {a}");
+        let i = robot - 1;
+        assert!(
+            a <= PLAIN_EKF_MAP_RMS[i],
+            "robot {robot}: EKF map RMS {a} vs the plain EKF's {}",
+            PLAIN_EKF_MAP_RMS[i]
+        );
+        assert!(
+            a <= 1.1 * BATCH_MAP_RMS[i],
+            "robot {robot}: EKF map RMS {a} vs the batch optimum {}",
+            BATCH_MAP_RMS[i]
+        );
+        assert_eq!(slam.wrong_associations, 0.0, "robot {robot}");
         assert_eq!(slam.landmarks_missed, 0.0, "robot {robot}");
     }
 }

@@ -19,4 +19,10 @@ filter:
   motion_noise_std: { v_mps: 0.05, omega_radps: 0.1 }
   observation_noise_std: { range_m: 0.12, bearing_rad: 0.02 }
   association: nearest_neighbour
-  innovation_gate_probability: 0.999
+  # Measured on all five robots (docs/real_data.md, "Choosing the filter"): the plain
+  # EKF's Jacobians, no linearity test (the camera sees tubes from under a metre, and
+  # those sightings carry information on real data) and a 99 % innovation gate (the
+  # detections have outliers) map best.
+  jacobians: standard
+  linearity_threshold: null
+  innovation_gate_probability: 0.99

@@ -11,17 +11,23 @@
 //!   the whole run and, with a calibration window `(0, T]`, over `(T, end]` alone.
 //! * Log-likelihood of the innovations, `Σ −½ (NIS + ln det S + m ln 2π)` over a window:
 //!   what noise calibration maximises.
-//! * With groundtruth: the estimated pose mapped into the survey frame by the map's
-//!   alignment, its error against Vicon (final position and heading), and the 3-dof NEES
-//!   against `χ²_3` at 95 %.
+//! * With groundtruth: the estimated pose mapped into the survey frame by the robot's true
+//!   pose at the window's start, its error against Vicon (final position and heading),
+//!   and the 3-dof NEES against `χ²_3` at 95 %. The map frame is the robot's start and
+//!   the filter's covariance is relative to it; laying the pose onto the survey by the
+//!   map's alignment instead would add the alignment's own error, which no covariance of
+//!   the filter holds (early in a run, where the pose covariance is near zero, it made the
+//!   NEES hundreds while the pose was centimetres off).
 
 use serde::{Deserialize, Serialize};
 use sim_node::alignment::{align_map, Se2};
+use sim_node::dataset::source::groundtruth_at;
+use sim_node::dataset::DatasetSource;
 use sim_node::TrueLandmark;
 use slam_math::angle::wrap_angle;
 use slam_math::chi2::chi2_quantile;
 
-use super::{DatasetTrack, ScanInnovation};
+use super::{DatasetInput, DatasetTrack, ScanInnovation};
 
 /// The alignment found, as reported.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -126,6 +132,19 @@ pub struct PoseScore {
     pub nees_mean: f64,
     /// Fraction of them inside `[χ²_3(0.025), χ²_3(0.975)]`.
     pub nees_in_band_fraction: f64,
+}
+
+/// The map frame in the survey frame: the robot's groundtruth pose at the start of
+/// `input`'s window (`None` without groundtruth covering that instant).
+pub fn start_frame(input: &DatasetInput) -> Option<Se2> {
+    let records = input.log.groundtruth.as_deref()?;
+    let start_ns = DatasetSource::new(&input.log, input.window).ok()?.start_ns();
+    let [x_m, y_m, theta_rad] = groundtruth_at(records, start_ns)?;
+    Some(Se2 {
+        x_m,
+        y_m,
+        theta_rad,
+    })
 }
 
 /// `None` without groundtruth.
