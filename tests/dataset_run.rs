@@ -53,7 +53,10 @@ fn excerpt_known_ids_maps_better_than_odometry_and_scores_against_groundtruth() 
     // the excerpt carries groundtruth: pose scores are there
     // Scored in the frame of the true start pose, the pose is consistent with its covariance.
     let in_band = slam.nees_in_band_fraction.unwrap();
-    assert!(in_band >= 0.9, "pose NEES in band on {in_band} of the steps");
+    assert!(
+        in_band >= 0.9,
+        "pose NEES in band on {in_band} of the steps"
+    );
     let nis = slam.nis_mean.unwrap();
     assert!((0.3..3.0).contains(&nis), "NIS/dof {nis}");
     assert!(slam.nis_held_out_mean.is_some());

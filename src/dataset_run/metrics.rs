@@ -138,7 +138,9 @@ pub struct PoseScore {
 /// `input`'s window (`None` without groundtruth covering that instant).
 pub fn start_frame(input: &DatasetInput) -> Option<Se2> {
     let records = input.log.groundtruth.as_deref()?;
-    let start_ns = DatasetSource::new(&input.log, input.window).ok()?.start_ns();
+    let start_ns = DatasetSource::new(&input.log, input.window)
+        .ok()?
+        .start_ns();
     let [x_m, y_m, theta_rad] = groundtruth_at(records, start_ns)?;
     Some(Se2 {
         x_m,

@@ -94,8 +94,8 @@ impl DatasetMethodReport {
     pub fn new(run: &DatasetRun, track: &DatasetTrack, run_time_s: f64) -> Self {
         let survey = run.input.log.true_landmarks();
         let map = metrics::map_score(track, &survey);
-        let pose = metrics::start_frame(&run.input)
-            .and_then(|start| metrics::pose_score(track, &start));
+        let pose =
+            metrics::start_frame(&run.input).and_then(|start| metrics::pose_score(track, &start));
         let (nis_mean, nis_band) = metrics::nis_consistency(&track.innovations, |_| true);
         let (held_mean, held_band) = match run.input.calibration_end_s {
             Some(t) => metrics::nis_consistency(&track.innovations, |s| s.time_s > t),
