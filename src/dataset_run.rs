@@ -69,6 +69,7 @@ impl DatasetInput {
         for &[a, b] in &section.swap_landmarks {
             log.swap_landmark_positions(a, b)?;
         }
+        log.scale_ranges(section.range_scale)?;
         Ok(DatasetInput {
             log,
             window: TimeWindow {

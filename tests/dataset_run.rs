@@ -147,3 +147,32 @@ fn real_dataset1_known_ids_beats_odometry_only_on_every_robot() {
         assert_eq!(slam.landmarks_missed, 0.0, "robot {robot}");
     }
 }
+
+/// `range_scale` multiplies every landmark range the filter sees, and only a positive
+/// finite scale is accepted.
+#[test]
+fn range_scale_corrects_every_landmark_range() {
+    let plain = excerpt("known");
+    let mut scaled = plain.clone();
+    scaled.dataset.range_scale = 1.5;
+    let (a, b) = (
+        dataset_run::DatasetInput::load(&plain.dataset).unwrap(),
+        dataset_run::DatasetInput::load(&scaled.dataset).unwrap(),
+    );
+    let ranges = |i: &dataset_run::DatasetInput| -> Vec<f64> {
+        i.log
+            .scans
+            .iter()
+            .flat_map(|s| s.landmarks.iter().map(|d| d.range_m))
+            .collect()
+    };
+    let (ra, rb) = (ranges(&a), ranges(&b));
+    assert!(!ra.is_empty());
+    for (x, y) in ra.iter().zip(&rb) {
+        assert_eq!(*y, 1.5 * x);
+    }
+    for bad in [0.0, -1.0, f64::NAN] {
+        scaled.dataset.range_scale = bad;
+        assert!(dataset_run::DatasetInput::load(&scaled.dataset).is_err(), "{bad}");
+    }
+}

@@ -66,6 +66,11 @@ async fn assert_demo_equals_offline(s: DatasetScenario, domain_id: u16) -> Datas
         outcome.slam_nodes[1].counters.summary_line(),
         outcome.replay
     );
+    // Each slam node both broadcasts and listens on /tf: a listener that held the
+    // broadcasters back made their writes time out once the replay ran at full speed.
+    for n in &outcome.slam_nodes {
+        assert_eq!(n.publish_failures, 0, "{}: failed writes", n.node);
+    }
     let scans = outcome.run.tracks[0].0.with_truth.len() as u64;
     assert!(scans > 0 && outcome.replay.scans >= scans);
     for n in &outcome.slam_nodes {

@@ -82,6 +82,17 @@ pub fn tf() -> QosProfile {
     keep_last(RELIABLE, Durability::Volatile, 100)
 }
 
+/// `/tf` subscriber: best effort, volatile, keep last 100 — tf2_ros listens reliably, but a
+/// reliable reader makes every `/tf` broadcaster keep each sample until it is acknowledged,
+/// and a broadcaster writing faster than the acknowledgements arrive (a log replayed as
+/// fast as the estimators go; several broadcasters on one machine) blocks in `write`. A
+/// transform listener loses nothing it needs by missing a sample, since lookups
+/// interpolate, and a best-effort reader matches reliable and best-effort broadcasters
+/// alike.
+pub fn tf_listener() -> QosProfile {
+    keep_last(Reliability::BestEffort, Durability::Volatile, 100)
+}
+
 /// `/tf_static` publisher: reliable, transient local, keep last 1 — tf2_ros
 /// `StaticBroadcasterQoS` is `rclcpp::QoS(1).transient_local()`. The broadcaster must put
 /// all static transforms into one `TFMessage`, since only the last one is kept.

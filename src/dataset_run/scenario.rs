@@ -59,6 +59,19 @@ pub struct DatasetSection {
     /// fits the noise on `(0, T]`, and the run reports NIS on `(T, end]` apart.
     #[serde(default)]
     pub calibration_end_s: Option<f64>,
+    /// Every measured landmark range is multiplied by this before the filter sees it
+    /// (> 0): a range calibration correction of the camera, like `swap_landmarks` a
+    /// correction of the data, not of the filter.
+    #[serde(default = "unit_scale", skip_serializing_if = "is_unit_scale")]
+    pub range_scale: f64,
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+fn is_unit_scale(s: &f64) -> bool {
+    *s == 1.0
 }
 
 /// One dataset scenario.

@@ -19,6 +19,7 @@ fn presets() {
     assert_eq!(parts(&latched()), (true, true, 1));
     assert_eq!(parts(&clock()), (false, false, 1));
     assert_eq!(parts(&tf()), (true, false, 100));
+    assert_eq!(parts(&tf_listener()), (false, false, 100));
     assert_eq!(parts(&tf_static()), (true, true, 1));
     assert_eq!(parts(&tf_static_listener()), (true, true, 100));
     assert_eq!(parts(&diagnostics()), (true, false, 1));

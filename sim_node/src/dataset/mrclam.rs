@@ -441,4 +441,18 @@ impl RobotLog {
         self.landmarks[j] = LandmarkTruth { subject: b, ..la };
         Ok(())
     }
+
+    /// Multiplies every landmark detection's range by `scale` (> 0): a range calibration
+    /// correction of the camera.
+    pub fn scale_ranges(&mut self, scale: f64) -> Result<(), DatasetError> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(DatasetError::Invalid(format!(
+                "range_scale must be finite and > 0, got {scale}"
+            )));
+        }
+        for d in self.scans.iter_mut().flat_map(|s| s.landmarks.iter_mut()) {
+            d.range_m *= scale;
+        }
+        Ok(())
+    }
 }

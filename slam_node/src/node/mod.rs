@@ -23,7 +23,7 @@
 //! | `/clock` | `rosgraph_msgs/msg/Clock` | in, only with `use_sim_time` | best effort, keep last 1 |
 //! | `initialpose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | in: put the robot at this pose, keeping the map (as `~/set_pose`) | reliable, volatile, keep last 10 |
 //! | `/tf_static` | `tf2_msgs/msg/TFMessage` | in, with `use_tf_for_detections` (default): the pose of a detection's frame in `base_frame` ([`tf_buffer`]) | reliable, transient local, keep last 100 (as tf2_ros) |
-//! | `/tf` | `tf2_msgs/msg/TFMessage` | in, with `use_tf_for_detections`: dynamic transforms, a bounded history (10 s) per edge | reliable, volatile, keep last 100 |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` | in, with `use_tf_for_detections`: dynamic transforms, a bounded history (10 s) per edge | best effort, volatile, keep last 100 (a reliable reader would hold fast broadcasters back; [`ros_runtime::qos::tf_listener`]) |
 //! | `slam/pose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | out, once per odometry stamp with the final estimate at it (see `Core::pose_due`) | reliable, volatile, keep last 1000 |
 //! | `slam/path` | `nav_msgs/msg/Path` | out, ≤ `path_publish_rate_hz` | reliable, volatile, keep last 10 |
 //! | `slam/landmarks` | `visualization_msgs/msg/MarkerArray` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |

@@ -167,6 +167,8 @@ pub struct SlamNodeSummary {
     pub filter: EkfSlam,
     /// Input counters.
     pub counters: Counters,
+    /// Output writes that failed (a blocked or closed writer), all topics.
+    pub publish_failures: u64,
     /// Detections the filter itself rejected, by `RejectReason::as_str`.
     pub rejected_by_filter: BTreeMap<&'static str, u64>,
     /// Stamp of the last odometry applied (ns).

@@ -88,8 +88,9 @@ pub async fn run_slam_node(
         topics::DETECTIONS,
         &det_qos,
     )?;
-    // The pose of a detection's frame in base_frame: tf2_ros listener QoS on both.
-    let (tf_static_qos, tf_listen_qos) = (qos::tf_static_listener(), qos::tf());
+    // The pose of a detection's frame in base_frame: tf2_ros's static listener QoS, and a
+    // best-effort dynamic listener that never holds a broadcaster back.
+    let (tf_static_qos, tf_listen_qos) = (qos::tf_static_listener(), qos::tf_listener());
     // TF carries the sensor mounts and, with `odometry_source: tf`, the odometry.
     let tf_subs = if n.use_tf_for_detections || n.odometry_source == OdometrySource::Tf {
         Some((
@@ -272,6 +273,7 @@ pub async fn run_slam_node(
         qos_watch,
         participant: context.domain_participant(),
         last_qos_check: None,
+        publish_failures: std::cell::Cell::new(0),
     };
     shell.report_progress();
 
@@ -392,6 +394,7 @@ pub async fn run_slam_node(
         applied_ns: summary_core.queue.applied_ns(),
         pending_at_shutdown: pending,
         counters: summary_core.counters,
+        publish_failures: shell.publish_failures.get(),
         rejected_by_filter: summary_core.rejected_by_filter,
         filter: summary_core.filter,
         settings,

@@ -85,6 +85,8 @@ pub(super) struct Shell<'a> {
     pub(super) qos_watch: QosWatch,
     pub(super) participant: DomainParticipant,
     pub(super) last_qos_check: Option<Instant>,
+    /// Writes that failed, on every output (each also logged, rate-limited).
+    pub(super) publish_failures: std::cell::Cell<u64>,
 }
 
 /// How often discovery is checked for peers whose QoS cannot match.
@@ -118,6 +120,7 @@ impl Shell<'_> {
     }
 
     fn publish_failed(&self, topic: &str, e: impl std::fmt::Display) {
+        self.publish_failures.set(self.publish_failures.get() + 1);
         self.limiter
             .warn_rosout(&self.rosout, &format!("publish:{topic}"), || {
                 format!("publishing on {topic} failed: {e}")
