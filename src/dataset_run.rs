@@ -150,6 +150,16 @@ pub fn run_filter(
     input: &DatasetInput,
     config: &FilterConfig,
 ) -> Result<DatasetTrack, DatasetRunError> {
+    run_filter_observed(input, config, |_| {})
+}
+
+/// [`run_filter`], showing `after_scan` the filter after each scan update (what a slam
+/// node publishes on `slam/state` at that scan's stamp).
+pub fn run_filter_observed(
+    input: &DatasetInput,
+    config: &FilterConfig,
+    mut after_scan: impl FnMut(&EkfSlam),
+) -> Result<DatasetTrack, DatasetRunError> {
     let method = Method::of_config(config);
     let fail = |time_s: f64| {
         move |source: FilterError| DatasetRunError::Filter {
@@ -185,6 +195,7 @@ pub fn run_filter(
             pose_covariance: [0usize, 1, 2].map(|i| [0usize, 1, 2].map(|j| c[(i, j)])),
         };
         track.scan(&step, &scan, &update);
+        after_scan(&filter);
     }
     let confirmed = filter.confirmed_landmarks().map(|l| {
         (

@@ -19,6 +19,7 @@
 //! files. [`DemoOutcome::exact`] says whether every step's estimate arrived exactly.
 
 pub mod dataset;
+pub mod fleet;
 mod record;
 pub mod report;
 
@@ -79,6 +80,11 @@ pub struct DemoArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// More dataset scenarios, one robot each: all of them, the first included, are
+    /// replayed at once on one domain, each robot's nodes in `/robotN` (N = the file's
+    /// `dataset.robot`; see `ekf_slam::demo::fleet`).
+    #[arg(value_name = "MORE_DATASET_SCENARIOS")]
+    pub more: Vec<String>,
     /// Record every topic of the run into this rosbag2 bag directory (MCAP), like
     /// `ros2 bag record`: replay it with `ekf-slam play` or `ros2 bag play`, or run the
     /// estimator on it with `ekf-slam run SCENARIO --bag DIR`.
@@ -210,13 +216,17 @@ impl DemoOutcome {
     }
 }
 
-/// The odometry-only baseline's remapping: its own namespace, and the inputs of the
-/// EKF-SLAM node (`odom`, `detections`: resolved topic names).
-pub(crate) fn baseline_args(odom: &str, detections: &str) -> Result<RosArgs, DemoError> {
+/// The odometry-only baseline's remapping: its own namespace (`namespace`), and the inputs
+/// of the EKF-SLAM node (`odom`, `detections`: resolved topic names).
+pub(crate) fn baseline_args(
+    namespace: &str,
+    odom: &str,
+    detections: &str,
+) -> Result<RosArgs, DemoError> {
     args_of(
         &[
             "-r",
-            &format!("__ns:={BASELINE_NAMESPACE}"),
+            &format!("__ns:={namespace}"),
             "-r",
             &format!("odom:={odom}"),
             "-r",
@@ -341,7 +351,7 @@ pub async fn run_demo(
             .map_err(|e| DemoError::Setup(e.to_string()))
     };
     let (odom, detections) = (resolve("odom")?, resolve("landmark_detections")?);
-    let baseline_args = baseline_args(&odom, &detections)?;
+    let baseline_args = baseline_args(BASELINE_NAMESPACE, &odom, &detections)?;
     let mut baseline = start_slam(cfg, Method::OdometryOnly, baseline_args, false)?;
     let baseline_ready = ready(&mut baseline.progress, setup_timeout).await;
     let (Some(slam_ready), Some(baseline_ready)) = (slam_ready, baseline_ready) else {
@@ -676,6 +686,15 @@ pub fn main(args: DemoArgs) -> anyhow::Result<()> {
         );
     }
     let domain = demo_domain(args.domain)?;
+    if !args.more.is_empty() {
+        let mut paths = Vec::new();
+        for a in std::iter::once(&args.scenario).chain(&args.more) {
+            paths.push(dataset::dataset_scenario_path(a)?.ok_or_else(|| {
+                anyhow::anyhow!("{a}: not a dataset scenario (several robots replay recorded runs)")
+            })?);
+        }
+        return fleet::main(&paths, &args, domain);
+    }
     if let Some(path) = dataset::dataset_scenario_path(&args.scenario)? {
         return dataset::main(&path, &args, domain);
     }

@@ -57,6 +57,8 @@ async fn assert_demo_equals_offline(s: DatasetScenario, domain_id: u16) -> Datas
         domain_id,
         log_level: ros_runtime::LogLevel::Warn,
         timeout: std::time::Duration::from_secs(300),
+        namespace: "/".into(),
+        baseline_over_dds: true,
     };
     let outcome = run_dataset_demo(&cfg).await.unwrap();
     assert!(

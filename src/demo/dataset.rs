@@ -54,6 +54,14 @@ pub struct DatasetDemoConfig {
     pub log_level: LogLevel,
     /// Give up after this long.
     pub timeout: Duration,
+    /// Namespace of the robot's nodes: `/` for one robot, `/robotN` in a fleet
+    /// ([`super::fleet`]). A namespaced robot has its own `/tf` (see [`robot_ros_args`])
+    /// and no `/clock`: lockstep players of several robots run at their own paces, so one
+    /// shared clock would jump back and forth between their stamps.
+    pub namespace: String,
+    /// Run the odometry-only baseline as a slam node over DDS; otherwise its track is the
+    /// offline run's (a fleet keeps to one slam node per robot).
+    pub baseline_over_dds: bool,
 }
 
 impl DatasetDemoConfig {
@@ -69,7 +77,14 @@ impl DatasetDemoConfig {
             domain_id,
             log_level: LogLevel::Warn,
             timeout: Duration::from_secs(3600),
+            namespace: "/".into(),
+            baseline_over_dds: true,
         })
+    }
+
+    /// Whether the robot's nodes are in a namespace of their own.
+    pub fn namespaced(&self) -> bool {
+        self.namespace != "/"
     }
 }
 
@@ -80,8 +95,8 @@ pub struct DatasetDemoOutcome {
     pub run: DatasetRun,
     /// Its report.
     pub report: DatasetReport,
-    /// The slam nodes' final counters (EKF-SLAM, baseline).
-    pub slam_nodes: [SlamNodeSummary; 2],
+    /// The slam nodes' final counters (EKF-SLAM, then the baseline when over DDS).
+    pub slam_nodes: Vec<SlamNodeSummary>,
     /// The replay's counts.
     pub replay: SimRunSummary,
     /// Wall time from the first sample to the last collected output, s.
@@ -306,6 +321,49 @@ async fn collect(
     Ok(c)
 }
 
+/// The `--ros-args` of one robot's nodes in `namespace`: none in the root namespace;
+/// otherwise the namespace, and `/tf` and `/tf_static` moved into it, so that each robot of
+/// a fleet has its own TF tree with the usual frame names (`map`, `odom`, `base_link`), as
+/// Nav2's multi-robot bringup has it, and no node reads the other robots' transforms.
+pub fn robot_ros_args(namespace: &str) -> Vec<String> {
+    if namespace == "/" {
+        return Vec::new();
+    }
+    [
+        format!("__ns:={namespace}"),
+        "/tf:=tf".into(),
+        "/tf_static:=tf_static".into(),
+    ]
+    .into_iter()
+    .flat_map(|rule| ["-r".to_owned(), rule])
+    .collect()
+}
+
+/// The fully qualified name of node `name` in `namespace`.
+fn fqn(namespace: &str, name: &str) -> String {
+    format!("{}/{name}", namespace.trim_end_matches('/'))
+}
+
+/// The scenario's log as the replay node publishes it: the window, the image-edge gate,
+/// and the filter's noise as the σ of the published odometry and detections (so that a
+/// slam node taking the messages' σ runs the scenario's filter).
+pub fn replay_input(scenario: &DatasetScenario, input: &DatasetInput) -> ReplayInput {
+    let f = &scenario.filter;
+    ReplayInput {
+        log: input.log.clone(),
+        window: input.window,
+        max_abs_bearing_rad: input.max_abs_bearing_rad,
+        odometry_noise_std: OdometryNoiseStd {
+            v_mps: f.motion_noise_std.v_mps,
+            omega_radps: f.motion_noise_std.omega_radps,
+        },
+        sensor_noise_std: SensorNoiseStd {
+            range_m: f.observation_noise_std.range_m,
+            bearing_rad: f.observation_noise_std.bearing_rad,
+        },
+    }
+}
+
 fn start_slam(
     cfg: &DatasetDemoConfig,
     method: Method,
@@ -313,45 +371,85 @@ fn start_slam(
     publish_tf: bool,
 ) -> Result<SpawnedSlamNode, DemoError> {
     let filter = method.filter_config(&cfg.scenario.filter);
-    let options = filter_node_options(&filter, [0.0; 3], args, publish_tf)?;
+    let mut options = filter_node_options(&filter, [0.0; 3], args, publish_tf)?;
+    if cfg.namespaced() {
+        // A namespaced robot's player publishes no `/clock` (see `DatasetDemoConfig::
+        // namespace`); every output is stamped with its odometry's stamp either way.
+        options = options
+            .with_param("use_sim_time", false)
+            .map_err(|e| DemoError::Setup(format!("slam_node parameter: {e}")))?;
+    }
     Ok(spawn_slam_node(context(cfg.domain_id)?, options))
+}
+
+/// One estimator of the demo, started.
+struct Estimator {
+    method: Method,
+    name: String,
+    node: SpawnedSlamNode,
+}
+
+fn stop_all(estimators: Vec<Estimator>) {
+    for e in estimators {
+        let _ = e.node.stop.send(());
+    }
 }
 
 /// Runs the dataset demo (see the module documentation).
 pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutcome, DemoError> {
     let setup_timeout = Duration::from_secs(60);
     let setup = |e: String| DemoError::Setup(e);
-    let player_id = NodeIdentity::new("dataset_player", "/").map_err(|e| setup(e.to_string()))?;
-    let player_args = args_of(&[], &[])?;
+    let ns = cfg.namespace.as_str();
+    let robot_args = robot_ros_args(ns);
+    let player_args = args_of(&[], &robot_args)?;
+    let player_id = player_args
+        .node_identity("dataset_player", "/")
+        .map_err(|e| setup(e.to_string()))?;
     let resolve = |t: &str| {
         player_args
             .resolve_topic(&player_id, t)
             .map_err(|e| setup(e.to_string()))
     };
     let (odom, detections) = (resolve("odom")?, resolve("landmark_detections")?);
-    let mut slam = start_slam(cfg, Method::EkfSlam, args_of(&[], &[])?, true)?;
-    let baseline_args = baseline_args(&odom, &detections)?;
-    let mut baseline = start_slam(cfg, Method::OdometryOnly, baseline_args, false)?;
-    let (Some(slam_ready), Some(baseline_ready)) = (
-        ready(&mut slam.progress, setup_timeout).await,
-        ready(&mut baseline.progress, setup_timeout).await,
-    ) else {
-        let _ = slam.stop.send(());
-        let _ = baseline.stop.send(());
-        return Err(setup("the slam nodes did not start".into()));
-    };
+    let mut estimators = vec![Estimator {
+        method: Method::EkfSlam,
+        name: fqn(ns, "slam_node"),
+        node: start_slam(cfg, Method::EkfSlam, args_of(&[], &robot_args)?, true)?,
+    }];
+    if cfg.baseline_over_dds {
+        let baseline_ns = fqn(ns, BASELINE_NAMESPACE.trim_start_matches('/'));
+        let args = baseline_args(&baseline_ns, &odom, &detections)?;
+        estimators.push(Estimator {
+            method: Method::OdometryOnly,
+            name: fqn(&baseline_ns, "slam_node"),
+            node: start_slam(cfg, Method::OdometryOnly, args, false)?,
+        });
+    }
+    let mut ready_topics = Vec::new();
+    for e in &mut estimators {
+        match ready(&mut e.node.progress, setup_timeout).await {
+            Some(p) => ready_topics.push(p.topics),
+            None => {
+                let name = e.name.clone();
+                stop_all(estimators);
+                return Err(setup(format!("{name} did not start")));
+            }
+        }
+    }
 
     let (scans, edge_dropped) = expected_scans(&cfg.input)?;
     let stamps: Vec<i64> = scans.iter().map(|s| s.stamp_ns).collect();
     let (done_tx, done_rx) = watch::channel(false);
     let mut collectors = Vec::new();
-    for (ns, p) in [("/", &slam_ready), (BASELINE_NAMESPACE, &baseline_ready)] {
-        let id = NodeIdentity::new("evaluator", ns).map_err(|e| setup(e.to_string()))?;
+    for (e, topics) in estimators.iter().zip(&ready_topics) {
+        let node_ns = e.name.trim_end_matches("/slam_node");
+        let node_ns = if node_ns.is_empty() { "/" } else { node_ns };
+        let id = NodeIdentity::new("evaluator", node_ns).map_err(|e| setup(e.to_string()))?;
         let (ready_tx, mut ready_rx) = watch::channel(false);
         let task = tokio::spawn(collect(
             cfg.domain_id,
             id,
-            p.topics.clone(),
+            topics.clone(),
             stamps.clone(),
             ready_tx,
             done_rx.clone(),
@@ -359,9 +457,9 @@ pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutc
         ));
         let ok = tokio::time::timeout(setup_timeout, ready_rx.wait_for(|r| *r)).await;
         if !matches!(ok, Ok(Ok(_))) {
-            let _ = slam.stop.send(());
-            let _ = baseline.stop.send(());
-            return Err(setup(format!("the collector in {ns} did not start")));
+            let why = format!("the collector in {node_ns} did not start");
+            stop_all(estimators);
+            return Err(setup(why));
         }
         collectors.push(task);
     }
@@ -370,39 +468,22 @@ pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutc
 
     let mut params = SimNodeParams {
         speed: cfg.speed,
-        min_subscribers: 2,
+        min_subscribers: estimators.len() as u64,
         exit_when_done: true,
         linger_s: 0.2,
         evaluate: false,
+        publish_clock: !cfg.namespaced(),
         ..SimNodeParams::default()
     };
-    params.flow_control.pose_topics = vec![
-        slam_ready.topics.pose.clone(),
-        baseline_ready.topics.pose.clone(),
-    ];
-    params.flow_control.state_topics = vec![
-        slam_ready.topics.state.clone(),
-        baseline_ready.topics.state.clone(),
-    ];
-    let f = &cfg.scenario.filter;
+    params.flow_control.pose_topics = ready_topics.iter().map(|t| t.pose.clone()).collect();
+    params.flow_control.state_topics = ready_topics.iter().map(|t| t.state.clone()).collect();
+    let player_name = player_id.fully_qualified_name();
     let setup_player = ReplaySetup {
         args: player_args.clone(),
         identity: player_id,
         options: ros2_client::NodeOptions::new().enable_rosout(false),
         params,
-        input: ReplayInput {
-            log: cfg.input.log.clone(),
-            window: cfg.input.window,
-            max_abs_bearing_rad: cfg.input.max_abs_bearing_rad,
-            odometry_noise_std: OdometryNoiseStd {
-                v_mps: f.motion_noise_std.v_mps,
-                omega_radps: f.motion_noise_std.omega_radps,
-            },
-            sensor_noise_std: SensorNoiseStd {
-                range_m: f.observation_noise_std.range_m,
-                bearing_rad: f.observation_noise_std.bearing_rad,
-            },
-        },
+        input: replay_input(&cfg.scenario, &cfg.input),
         log_level: Some(cfg.log_level),
         wait_for_flow_publishers: true,
         progress: None,
@@ -421,44 +502,53 @@ pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutc
         reason,
     };
     let replay = match replay {
-        Ok(r) => r.map_err(|e| node_err("/dataset_player", e.to_string())),
+        Ok(r) => r.map_err(|e| node_err(&player_name, e.to_string())),
         Err(_) => Err(DemoError::Timeout(cfg.timeout)),
     };
     let mut collected = Vec::new();
-    for (name, c) in ["/evaluator", "/baseline/evaluator"].iter().zip(collectors) {
-        collected.push(
+    for (e, c) in estimators.iter().zip(collectors) {
+        let name = e.name.replace("/slam_node", "/evaluator");
+        collected.push(Some(
             c.await
                 .map_err(|e| e.to_string())
                 .and_then(|r| r)
-                .map_err(|e| node_err(name, e)),
-        );
+                .map_err(|r| node_err(&name, r)),
+        ));
     }
     let wall_time_s = started.elapsed().as_secs_f64();
-    let _ = slam.stop.send(());
-    let _ = baseline.stop.send(());
+    let mut names = Vec::new();
+    let mut tasks = Vec::new();
+    for e in estimators {
+        let _ = e.node.stop.send(());
+        names.push((e.method, e.name));
+        tasks.push(e.node.task);
+    }
     let mut summaries = Vec::new();
-    for (name, h) in [
-        ("/slam_node", slam.task),
-        ("/baseline/slam_node", baseline.task),
-    ] {
+    for ((_, name), task) in names.iter().zip(tasks) {
         summaries.push(
-            h.await
+            task.await
                 .map_err(|e| e.to_string())
                 .and_then(|r| r.map_err(|e| e.to_string()))
-                .map_err(|e| node_err(name, e))?,
+                .map_err(|r| node_err(name, r))?,
         );
     }
     let replay = replay?;
     let mut tracks = Vec::new();
-    for ((method, c), s) in Method::ALL.into_iter().zip(collected).zip(&summaries) {
-        let c = c?;
+    for method in Method::ALL {
+        let filter = method.filter_config(&cfg.scenario.filter);
+        let Some(i) = names.iter().position(|(m, _)| *m == method) else {
+            // Not run over DDS: the offline run's own track.
+            let t = Instant::now();
+            let track = crate::dataset_run::run_filter(&cfg.input, &filter)
+                .map_err(|e| setup(e.to_string()))?;
+            tracks.push((track, t.elapsed().as_secs_f64()));
+            continue;
+        };
+        let evaluator = names[i].1.replace("/slam_node", "/evaluator");
+        let c = collected[i].take().expect("one collector per estimator")?;
         if !c.complete(&stamps) {
             return Err(node_err(
-                if method == Method::EkfSlam {
-                    "/evaluator"
-                } else {
-                    "/baseline/evaluator"
-                },
+                &evaluator,
                 format!(
                     "{} of {} scans' associations arrived",
                     c.associations.len(),
@@ -466,16 +556,15 @@ pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutc
                 ),
             ));
         }
-        let filter = method.filter_config(&cfg.scenario.filter);
         let track = track_of(
             method,
             filter.confirm_count,
             &scans,
             edge_dropped,
             &c,
-            s.filter.pose(),
+            summaries[i].filter.pose(),
         )
-        .map_err(|e| node_err("/evaluator", e))?;
+        .map_err(|e| node_err(&evaluator, e))?;
         tracks.push((track, wall_time_s));
     }
     let run = DatasetRun {
@@ -486,7 +575,7 @@ pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutc
     Ok(DatasetDemoOutcome {
         report: DatasetReport::new(&run),
         run,
-        slam_nodes: summaries.try_into().expect("two slam nodes"),
+        slam_nodes: summaries,
         replay,
         wall_time_s,
     })
@@ -504,11 +593,12 @@ pub fn dataset_scenario_path(arg: &str) -> anyhow::Result<Option<std::path::Path
     Ok(crate::dataset_run::scenario::is_dataset_scenario(&text).then_some(path))
 }
 
-/// `ekf-slam demo DATASET_SCENARIO [--json] [--speed X] [--out DIR]`: the table (or JSON)
-/// of `ekf-slam run` on the same file, and `report.json` + `map.svg` in the output
-/// directory.
-pub fn main(path: &std::path::Path, args: &super::DemoArgs, domain: u16) -> anyhow::Result<()> {
-    use anyhow::Context as _;
+/// The demo of `path` as `ekf-slam demo` runs it: `args`' speed and log level on `domain`.
+pub(crate) fn config_of(
+    path: &std::path::Path,
+    args: &super::DemoArgs,
+    domain: u16,
+) -> anyhow::Result<DatasetDemoConfig> {
     anyhow::ensure!(
         args.seed.is_none() && args.record.is_none(),
         "--seed and --record do not apply to a recorded run"
@@ -520,6 +610,81 @@ pub fn main(path: &std::path::Path, args: &super::DemoArgs, domain: u16) -> anyh
     } else {
         LogLevel::Warn
     };
+    Ok(cfg)
+}
+
+/// The runtime the demo's nodes share (two workers: the machine the demo targets).
+pub(crate) fn demo_runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    use anyhow::Context as _;
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("starting the async runtime")
+}
+
+/// Writes `report.json` and `map.svg` of `outcome` to `out`; returns the files written.
+pub(crate) fn write_outputs(
+    outcome: &DatasetDemoOutcome,
+    out: &std::path::Path,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    crate::output::create_dir(out)?;
+    let mut files = crate::output::OutputDir::new(out);
+    files.write("report.json", &(outcome.report.to_json() + "\n"))?;
+    let title = format!("{}: aligned map (over DDS)", outcome.run.scenario);
+    files.write(
+        "map.svg",
+        &crate::plot::dataset_map::dataset_map_svg(&outcome.run, &title)?,
+    )?;
+    Ok(files.into_written())
+}
+
+/// One line per slam node with what it dropped or applied out of order, e.g.
+/// `/robot2/slam_node: 0 dropped, 0 without odometry, 0 late, 0 pending at shutdown`.
+pub fn drops_lines(outcome: &DatasetDemoOutcome) -> Vec<String> {
+    outcome
+        .slam_nodes
+        .iter()
+        .map(|s| {
+            let c = &s.counters;
+            let mut line = format!(
+                "{}: {} dropped, {} without odometry, {} late, {} pending at shutdown",
+                s.node,
+                c.dropped_total(),
+                c.applied_without_odometry,
+                c.applied_late,
+                s.pending_at_shutdown
+            );
+            for (reason, n) in &c.dropped {
+                line.push_str(&format!(" {reason}={n}"));
+            }
+            line
+        })
+        .collect()
+}
+
+/// The line after the table: what went over DDS, and where the files are.
+pub(crate) fn over_dds_line(
+    outcome: &DatasetDemoOutcome,
+    written: usize,
+    out: &std::path::Path,
+) -> String {
+    format!(
+        "over DDS: {} steps, {} scans, {} detections in {:.2} s; wrote {} files to {}",
+        outcome.replay.steps,
+        outcome.replay.scans,
+        outcome.replay.detections,
+        outcome.wall_time_s,
+        written,
+        out.display()
+    )
+}
+
+/// `ekf-slam demo DATASET_SCENARIO [--json] [--speed X] [--out DIR]`: the table (or JSON)
+/// of `ekf-slam run` on the same file, and `report.json` + `map.svg` in the output
+/// directory.
+pub fn main(path: &std::path::Path, args: &super::DemoArgs, domain: u16) -> anyhow::Result<()> {
+    let cfg = config_of(path, args, domain)?;
     if !args.quiet {
         eprintln!(
             "ekf-slam demo: {} (robot {} log) over DDS, domain {domain} (loopback only): \
@@ -527,12 +692,7 @@ pub fn main(path: &std::path::Path, args: &super::DemoArgs, domain: u16) -> anyh
             cfg.scenario.name, cfg.input.log.robot
         );
     }
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .context("starting the async runtime")?;
-    let outcome = runtime.block_on(async {
+    let outcome = demo_runtime()?.block_on(async {
         let mut signals = ros_runtime::ShutdownSignal::install()?;
         tokio::select! {
             r = run_dataset_demo(&cfg) => anyhow::Ok(r?),
@@ -543,36 +703,19 @@ pub fn main(path: &std::path::Path, args: &super::DemoArgs, domain: u16) -> anyh
         .out
         .clone()
         .unwrap_or_else(|| std::path::PathBuf::from("out/demo").join(&cfg.scenario.name));
-    crate::output::create_dir(&out)?;
-    let mut files = crate::output::OutputDir::new(&out);
-    files.write("report.json", &(outcome.report.to_json() + "\n"))?;
-    let title = format!("{}: aligned map (over DDS)", cfg.scenario.name);
-    files.write(
-        "map.svg",
-        &crate::plot::dataset_map::dataset_map_svg(&outcome.run, &title)?,
-    )?;
-    let written = files.into_written();
+    let written = write_outputs(&outcome, &out)?;
     if args.json {
         println!("{}", outcome.report.to_json());
     } else {
         print!("{}", outcome.report.text_table());
-        println!(
-            "over DDS: {} steps, {} scans, {} detections in {:.2} s; wrote {} files to {}",
-            outcome.replay.steps,
-            outcome.replay.scans,
-            outcome.replay.detections,
-            outcome.wall_time_s,
-            written.len(),
-            out.display()
-        );
+        println!("{}", over_dds_line(&outcome, written.len(), &out));
     }
     if !outcome.exact() {
         eprintln!(
-            "warning: a slam node dropped inputs ({} / {}) or the flow control gave up ({}): \
-             the numbers may differ from `ekf-slam run`",
-            outcome.slam_nodes[0].counters.dropped_total(),
-            outcome.slam_nodes[1].counters.dropped_total(),
-            outcome.replay.flow_control_timeouts
+            "warning: a slam node dropped inputs or the flow control gave up ({} times): the \
+             numbers may differ from `ekf-slam run`\n  {}",
+            outcome.replay.flow_control_timeouts,
+            drops_lines(&outcome).join("\n  ")
         );
     }
     Ok(())
