@@ -17,8 +17,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use ekf_slam::dataset_run::{self, DatasetInput, DatasetScenario};
-use ekf_slam::demo::dataset::DatasetDemoConfig;
-use ekf_slam::demo::filter_node_options;
+use ekf_slam::demo::dataset::{slam_params_yaml, DatasetDemoConfig};
 use ekf_slam::demo::fleet::{into_fleet, run_fleet_demo};
 use ekf_slam::runner::Method;
 use msgs::builtin_interfaces::Time;
@@ -26,7 +25,7 @@ use msgs::ekf_slam_msgs::SlamState;
 use ros_runtime::dds_test_support::{
     localhost_context, read_until, require_private_netns, TestNode,
 };
-use ros_runtime::{pubsub, qos, RosArgs};
+use ros_runtime::{pubsub, qos};
 use sim_node::dataset::DatasetSource;
 
 const ROBOTS: [u32; 5] = [1, 2, 3, 4, 5];
@@ -57,24 +56,10 @@ fn binary(name: &str) -> PathBuf {
     p
 }
 
-/// The slam node of the demo (`ekf-slam demo`'s options) as a parameters file.
+/// The slam node of the demo as a parameters file (`dataset_player --print-slam-params`).
 fn slam_params_file(s: &DatasetScenario, dir: &Path, n: u32) -> PathBuf {
-    let filter = Method::EkfSlam.filter_config(&s.filter);
-    let args = RosArgs::parse(["--ros-args"]).unwrap();
-    let options = filter_node_options(&filter, [0.0; 3], args, true).unwrap();
-    let mut params = serde_yaml_ng::Mapping::new();
-    for (k, v) in options.params {
-        params.insert(k.into(), v);
-    }
-    // No `/clock` on a fleet's domain (the players publish none).
-    params.insert("use_sim_time".into(), false.into());
-    let mut section = serde_yaml_ng::Mapping::new();
-    section.insert("ros__parameters".into(), params.into());
-    let mut doc = serde_yaml_ng::Mapping::new();
-    doc.insert("/**".into(), section.into());
-    let text = serde_yaml_ng::to_string(&doc).unwrap();
     let path = dir.join(format!("slam_robot{n}.yaml"));
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, slam_params_yaml(s).unwrap()).unwrap();
     path
 }
 

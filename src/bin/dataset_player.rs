@@ -44,7 +44,9 @@ robots at once\").
 Environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE (LOCALHOST = loopback only).
 
 Examples:
-  dataset_player config/datasets/mrclam1_robot2.yaml --ros-args -r __ns:=/robot2
+  dataset_player mrclam1_robot2 --print-slam-params > robot2_slam.yaml
+  slam_node --ros-args -r __ns:=/robot2 -r /tf:=tf --params-file robot2_slam.yaml
+  dataset_player config/datasets/mrclam1_robot2.yaml --ros-args -r __ns:=/robot2 -r /tf:=tf
   dataset_player mrclam1_robot3 --speed 0 --lockstep --exit-when-done \\
       --ros-args -r __ns:=/robot3 -r /tf:=tf -p publish_clock:=false";
 
@@ -62,6 +64,10 @@ struct Cli {
     /// Exit after the log instead of waiting for Ctrl-C (parameter `exit_when_done`).
     #[arg(long)]
     exit_when_done: bool,
+    /// Print the parameters file of the slam_node `ekf-slam demo` runs on this scenario
+    /// (`slam_node --ros-args --params-file FILE`) and exit.
+    #[arg(long)]
+    print_slam_params: bool,
 }
 
 fn main() -> ExitCode {
@@ -105,6 +111,10 @@ async fn run(args: RosArgs, cli: Cli) -> Result<(), Box<dyn std::error::Error>> 
     let path = ekf_slam::dataset_run::scenario::resolve(&cli.scenario)
         .unwrap_or_else(|| PathBuf::from(&cli.scenario));
     let scenario = DatasetScenario::load(&path)?;
+    if cli.print_slam_params {
+        print!("{}", ekf_slam::demo::dataset::slam_params_yaml(&scenario)?);
+        return Ok(());
+    }
     let input =
         DatasetInput::load(&scenario.dataset).map_err(|e| format!("{}: {e}", path.display()))?;
     let identity = args.node_identity("dataset_player", "/")?;

@@ -13,6 +13,9 @@
 //! The replay waits for both estimators and paces on their outputs, so every scan update
 //! is the offline one: the report equals that of `ekf-slam run` on the same file, except
 //! the wall-clock `run_time_s` (here the time of the whole replay).
+//!
+//! In a fleet ([`super::fleet`]) the same nodes run in the robot's namespace
+//! ([`DatasetDemoConfig::namespace`], [`robot_ros_args`]), with the baseline offline.
 
 use std::collections::{BTreeMap, HashSet};
 use std::time::{Duration, Instant};
@@ -362,6 +365,26 @@ pub fn replay_input(scenario: &DatasetScenario, input: &DatasetInput) -> ReplayI
             bearing_rad: f.observation_noise_std.bearing_rad,
         },
     }
+}
+
+/// The parameters file (`/**: ros__parameters:`) of the EKF-SLAM node this demo runs for
+/// `scenario`, for a `slam_node` process fed by `dataset_player` (`--print-slam-params`):
+/// the scenario's filter, initial pose 0, `odometry_source: twist`, the filter's sensor
+/// noise, a state after every scan, reliable input, and `use_sim_time: false` (stamps come
+/// from the odometry either way).
+pub fn slam_params_yaml(scenario: &DatasetScenario) -> Result<String, DemoError> {
+    let filter = Method::EkfSlam.filter_config(&scenario.filter);
+    let options = filter_node_options(&filter, [0.0; 3], args_of(&[], &[])?, true)?;
+    let mut params = serde_yaml_ng::Mapping::new();
+    for (k, v) in options.params {
+        params.insert(k.into(), v);
+    }
+    params.insert("use_sim_time".into(), false.into());
+    let mut section = serde_yaml_ng::Mapping::new();
+    section.insert("ros__parameters".into(), params.into());
+    let mut doc = serde_yaml_ng::Mapping::new();
+    doc.insert("/**".into(), section.into());
+    serde_yaml_ng::to_string(&doc).map_err(|e| DemoError::Setup(e.to_string()))
 }
 
 fn start_slam(
