@@ -20,6 +20,7 @@ pub mod cdr;
 pub mod diagnostic_msgs;
 pub mod ekf_slam_msgs;
 pub mod geometry_msgs;
+pub mod lifecycle_msgs;
 pub mod mrpt_msgs;
 pub mod nav_msgs;
 pub mod rosgraph_msgs;

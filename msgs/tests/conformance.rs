@@ -21,6 +21,12 @@ use msgs::{
         Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
         Transform, TransformStamped, Twist, TwistWithCovariance, Vector3,
     },
+    lifecycle_msgs::{
+        ChangeStateRequest, ChangeStateResponse, GetAvailableStatesRequest,
+        GetAvailableStatesResponse, GetAvailableTransitionsRequest,
+        GetAvailableTransitionsResponse, GetStateRequest, GetStateResponse, State, Transition,
+        TransitionDescription, TransitionEvent,
+    },
     mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation},
     nav_msgs::{Odometry, Path},
     rosgraph_msgs::Clock,
@@ -383,6 +389,56 @@ cases! {
         message: "Repère ① – reset".into(),
     };
     std_srvs__Trigger_Response__failure => TriggerResponse::default();
+    lifecycle_msgs__State => State::new(State::PRIMARY_STATE_ACTIVE, "active");
+    lifecycle_msgs__Transition => Transition::new(
+        Transition::TRANSITION_ON_CONFIGURE_SUCCESS,
+        "transition_success ①",
+    );
+    lifecycle_msgs__TransitionDescription => TransitionDescription {
+        transition: Transition::new(Transition::TRANSITION_CONFIGURE, "configure"),
+        start_state: State::new(State::PRIMARY_STATE_UNCONFIGURED, "unconfigured"),
+        goal_state: State::new(State::TRANSITION_STATE_CONFIGURING, "configuring"),
+    };
+    lifecycle_msgs__TransitionEvent => TransitionEvent {
+        timestamp: (1u64 << 63) + u64::from(u(900)),
+        transition: Transition::new(Transition::TRANSITION_ACTIVE_SHUTDOWN, "shutdown"),
+        start_state: State::new(State::PRIMARY_STATE_ACTIVE, "active"),
+        goal_state: State::new(State::TRANSITION_STATE_SHUTTINGDOWN, "shuttingdown"),
+    };
+    lifecycle_msgs__TransitionEvent__default => TransitionEvent::default();
+    lifecycle_msgs__GetState_Request => GetStateRequest::default();
+    lifecycle_msgs__GetState_Response => GetStateResponse {
+        current_state: State::new(State::PRIMARY_STATE_INACTIVE, "inactive"),
+    };
+    lifecycle_msgs__ChangeState_Request => ChangeStateRequest {
+        transition: Transition::new(Transition::TRANSITION_CREATE, "activate"),
+    };
+    lifecycle_msgs__ChangeState_Response => ChangeStateResponse { success: true };
+    lifecycle_msgs__GetAvailableStates_Request => GetAvailableStatesRequest::default();
+    lifecycle_msgs__GetAvailableStates_Response => GetAvailableStatesResponse {
+        available_states: vec![
+            State::new(State::PRIMARY_STATE_UNCONFIGURED, "unconfigured"),
+            State::new(State::TRANSITION_STATE_ERRORPROCESSING, "errorprocessing"),
+            State::new(State::PRIMARY_STATE_FINALIZED, "finalized"),
+        ],
+    };
+    lifecycle_msgs__GetAvailableTransitions_Request => GetAvailableTransitionsRequest::default();
+    lifecycle_msgs__GetAvailableTransitions_Response => GetAvailableTransitionsResponse {
+        available_transitions: vec![
+            TransitionDescription {
+                transition: Transition::new(Transition::TRANSITION_CLEANUP, "cleanup"),
+                start_state: State::new(State::PRIMARY_STATE_INACTIVE, "inactive"),
+                goal_state: State::new(State::TRANSITION_STATE_CLEANINGUP, "cleaningup"),
+            },
+            TransitionDescription {
+                transition: Transition::new(Transition::TRANSITION_INACTIVE_SHUTDOWN, "shutdown"),
+                start_state: State::new(State::PRIMARY_STATE_INACTIVE, "inactive"),
+                goal_state: State::new(State::TRANSITION_STATE_SHUTTINGDOWN, "shuttingdown"),
+            },
+        ],
+    };
+    lifecycle_msgs__GetAvailableTransitions_Response__empty =>
+        GetAvailableTransitionsResponse::default();
     diagnostic_msgs__KeyValue => key_value(700);
     diagnostic_msgs__DiagnosticStatus => diagnostic_status(710, DiagnosticStatus::WARN, 3);
     diagnostic_msgs__DiagnosticStatus__default => DiagnosticStatus::default();

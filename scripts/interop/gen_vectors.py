@@ -67,6 +67,9 @@ def cases():
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState
     from ekf_slam_msgs.srv import SetPose
+    from lifecycle_msgs.msg import State, Transition, TransitionDescription, TransitionEvent
+    from lifecycle_msgs.srv import (ChangeState, GetAvailableStates, GetAvailableTransitions,
+                                    GetState)
     from geometry_msgs.msg import (Point, Pose, PoseStamped, PoseWithCovariance,
                                    PoseWithCovarianceStamped, Quaternion, Transform,
                                    TransformStamped, Twist, TwistWithCovariance, Vector3)
@@ -223,6 +226,46 @@ def cases():
         "std_srvs__Trigger_Request": Trigger.Request(),
         "std_srvs__Trigger_Response": Trigger.Response(success=True, message="Repère ① – reset"),
         "std_srvs__Trigger_Response__failure": Trigger.Response(success=False, message=""),
+        "lifecycle_msgs__State": State(id=State.PRIMARY_STATE_ACTIVE, label="active"),
+        "lifecycle_msgs__Transition": Transition(id=Transition.TRANSITION_ON_CONFIGURE_SUCCESS,
+                                                 label="transition_success ①"),
+        "lifecycle_msgs__TransitionDescription": TransitionDescription(
+            transition=Transition(id=Transition.TRANSITION_CONFIGURE, label="configure"),
+            start_state=State(id=State.PRIMARY_STATE_UNCONFIGURED, label="unconfigured"),
+            goal_state=State(id=State.TRANSITION_STATE_CONFIGURING, label="configuring")),
+        "lifecycle_msgs__TransitionEvent": TransitionEvent(
+            timestamp=2**63 + u(900),
+            transition=Transition(id=Transition.TRANSITION_ACTIVE_SHUTDOWN, label="shutdown"),
+            start_state=State(id=State.PRIMARY_STATE_ACTIVE, label="active"),
+            goal_state=State(id=State.TRANSITION_STATE_SHUTTINGDOWN, label="shuttingdown")),
+        "lifecycle_msgs__TransitionEvent__default": TransitionEvent(),
+        "lifecycle_msgs__GetState_Request": GetState.Request(),
+        "lifecycle_msgs__GetState_Response": GetState.Response(
+            current_state=State(id=State.PRIMARY_STATE_INACTIVE, label="inactive")),
+        "lifecycle_msgs__ChangeState_Request": ChangeState.Request(
+            transition=Transition(id=Transition.TRANSITION_CREATE, label="activate")),
+        "lifecycle_msgs__ChangeState_Response": ChangeState.Response(success=True),
+        "lifecycle_msgs__GetAvailableStates_Request": GetAvailableStates.Request(),
+        "lifecycle_msgs__GetAvailableStates_Response": GetAvailableStates.Response(
+            available_states=[State(id=State.PRIMARY_STATE_UNCONFIGURED, label="unconfigured"),
+                              State(id=State.TRANSITION_STATE_ERRORPROCESSING,
+                                    label="errorprocessing"),
+                              State(id=State.PRIMARY_STATE_FINALIZED, label="finalized")]),
+        "lifecycle_msgs__GetAvailableTransitions_Request": GetAvailableTransitions.Request(),
+        "lifecycle_msgs__GetAvailableTransitions_Response": GetAvailableTransitions.Response(
+            available_transitions=[
+                TransitionDescription(
+                    transition=Transition(id=Transition.TRANSITION_CLEANUP, label="cleanup"),
+                    start_state=State(id=State.PRIMARY_STATE_INACTIVE, label="inactive"),
+                    goal_state=State(id=State.TRANSITION_STATE_CLEANINGUP, label="cleaningup")),
+                TransitionDescription(
+                    transition=Transition(id=Transition.TRANSITION_INACTIVE_SHUTDOWN,
+                                          label="shutdown"),
+                    start_state=State(id=State.PRIMARY_STATE_INACTIVE, label="inactive"),
+                    goal_state=State(id=State.TRANSITION_STATE_SHUTTINGDOWN,
+                                     label="shuttingdown"))]),
+        "lifecycle_msgs__GetAvailableTransitions_Response__empty":
+            GetAvailableTransitions.Response(available_transitions=[]),
         "diagnostic_msgs__KeyValue": key_value(700),
         "diagnostic_msgs__DiagnosticStatus": diagnostic_status(710, DiagnosticStatus.WARN, 3),
         "diagnostic_msgs__DiagnosticStatus__default": DiagnosticStatus(),
