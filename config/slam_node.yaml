@@ -47,3 +47,5 @@ slam_node:
     diagnostics_period_s: 10.0          # info line with the input counters; 0 = never
     diagnostics_rate_hz: 1.0            # /diagnostics (inputs, drops, filter); 0 = off
     record_bag: ""                     # a directory: record inputs and outputs (rosbag2, MCAP)
+    managed: false                      # true: a lifecycle node, unconfigured until
+                                        # ~/change_state configures and activates it

@@ -134,6 +134,16 @@ impl Core {
         })
     }
 
+    /// A new core for `settings` (a managed node's configure and cleanup): a new filter,
+    /// queue and path; what the node has counted and the transforms it knows are kept.
+    pub fn rebuilt(&self, settings: SlamNodeSettings) -> Result<Core, FilterError> {
+        let mut core = Core::new(settings, self.events.clone())?;
+        core.counters = self.counters.clone();
+        core.rejected_by_filter = self.rejected_by_filter.clone();
+        core.tf = self.tf.clone();
+        Ok(core)
+    }
+
     /// Starts over: an empty map at `initial_pose`, and the next odometry sets the time
     /// origin again (no prediction across the reset). Counters keep counting, and no stamp
     /// already published goes out again. Returns what was cleared.

@@ -138,6 +138,9 @@ pub struct Counters {
     pub predictions: u64,
     /// Detection messages ignored because mapping was paused (`~/pause`).
     pub ignored_while_paused: u64,
+    /// Input messages (odometry, detections, `/tf`, `initialpose`) dropped because the
+    /// managed node was not active (`managed: true`); `/tf_static` is kept meanwhile.
+    pub ignored_while_inactive: u64,
     /// `TFMessage`s received on `/tf_static` (with `use_tf_for_detections`).
     pub static_transform_messages: u64,
     /// `TFMessage`s received on `/tf` (with `use_tf_for_detections`; the node's own map →
@@ -190,6 +193,12 @@ impl Counters {
             line.push_str(&format!(
                 ", {} detection messages ignored while paused",
                 self.ignored_while_paused
+            ));
+        }
+        if self.ignored_while_inactive > 0 {
+            line.push_str(&format!(
+                ", {} input messages ignored while not active",
+                self.ignored_while_inactive
             ));
         }
         if self.dropped.is_empty() {

@@ -7,10 +7,12 @@
 //! | [`params`] | parameters: filter keys + node keys, defaults < embedder < files < `-p` | no |
 //! | [`diagnostics`] | drop reasons and counters; the `/diagnostics` statuses | no |
 //! | [`tf_buffer`] | `/tf_static` and `/tf` kept, bounded: the pose of one frame in another, interpolated | no |
+//! | [`lifecycle`] | the managed-node state machine (REP-2002) | no |
 //! | `core` | the node's logic between messages and filter calls | no |
 //! | `offline` | [`OfflineSlamNode`]: that logic fed from a recording | no |
 //! | `record` | parameter `record_bag`: the node's inputs and outputs into a rosbag2 bag | no |
 //! | `options` | how a program runs the node ([`SlamNodeOptions`]) and what it reports ([`SlamProgress`], [`SlamNodeSummary`]) | no |
+//! | `managed` | `managed: true`: the lifecycle services and `~/transition_event` | yes |
 //! | `run` | [`run_slam_node`]: subscriptions, publishers, the event loop (`shell`: publishing what is due) | yes |
 //! | `spawn` | [`spawn_slam_node`]: the node on a task of its own, with its own participant | yes |
 //!
@@ -88,6 +90,8 @@ pub mod convert;
 mod core;
 pub mod diagnostics;
 pub mod input_queue;
+pub mod lifecycle;
+mod managed;
 mod offline;
 mod options;
 pub mod params;

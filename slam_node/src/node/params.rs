@@ -100,6 +100,9 @@ pub struct NodeParams {
     /// Record every message the node receives and publishes into a rosbag2 bag at this
     /// directory (created; must not exist or be empty); "" = no recording.
     pub record_bag: String,
+    /// Start as a managed (lifecycle) node: `unconfigured`, driven by `~/change_state`
+    /// (REP-2002); inputs are dropped and nothing is published until it is active.
+    pub managed: bool,
 }
 
 impl Default for NodeParams {
@@ -130,6 +133,7 @@ impl Default for NodeParams {
             diagnostics_period_s: 10.0,
             diagnostics_rate_hz: 1.0,
             record_bag: String::new(),
+            managed: false,
         }
     }
 }

@@ -23,11 +23,14 @@ use super::core::Core;
 use super::diagnostics::status::StatusWindow;
 use super::diagnostics::Counters;
 use super::input_queue::OdometrySource;
+use super::lifecycle::{Lifecycle, State, Transition};
+use super::managed::ManagedServices;
 use super::record::NodeRecorder;
 use super::services::{self, Services};
 use super::shell::{Outputs, Shell, Throttle};
 use super::{convert, params, topics};
 use super::{SlamNodeError, SlamNodeOptions, SlamNodeSummary, SlamNodeTopics, SlamProgress};
+use params::SlamNodeSettings;
 
 /// A parameter value as it is written in a params file (`odometry_only`, `pose_delta`).
 fn param_text<T: Serialize>(v: &T) -> String {
@@ -35,6 +38,61 @@ fn param_text<T: Serialize>(v: &T) -> String {
         Ok(Value::String(s)) => s,
         Ok(other) => format!("{other:?}"),
         Err(e) => format!("<{e}>"),
+    }
+}
+
+/// What a managed node does in each transition (in its transition state, between the two
+/// `~/transition_event`s); `false` fails the transition. `settings` reads the parameters.
+fn on_transition(
+    shell: &mut Shell<'_>,
+    t: Transition,
+    settings: impl FnOnce() -> Result<SlamNodeSettings, String>,
+) -> bool {
+    let rebuilt = |shell: &Shell<'_>, s: SlamNodeSettings| {
+        shell
+            .core
+            .rebuilt(s)
+            .map_err(|e| format!("building the filter failed: {e}"))
+    };
+    match t {
+        Transition::Configure => match settings().and_then(|s| rebuilt(shell, s)) {
+            Ok(core) => {
+                shell.core = core;
+                true
+            }
+            Err(e) => {
+                shell.rosout.warn(&format!("configure: {e}"));
+                false
+            }
+        },
+        Transition::Cleanup => match rebuilt(shell, shell.core.settings.clone()) {
+            // The filter, its map and the queued inputs go; the next configure builds the
+            // filter the parameters then describe.
+            Ok(core) => {
+                shell.core = core;
+                true
+            }
+            Err(e) => {
+                shell.rosout.warn(&format!("cleanup: {e}"));
+                false
+            }
+        },
+        Transition::Activate => {
+            shell.active = true;
+            true
+        }
+        Transition::Deactivate => {
+            shell.active = false;
+            true
+        }
+        Transition::UnconfiguredShutdown
+        | Transition::InactiveShutdown
+        | Transition::ActiveShutdown => {
+            // The latched outputs end with the final estimate, as at a plain node's exit.
+            shell.publish(true);
+            shell.active = false;
+            true
+        }
     }
 }
 
@@ -135,6 +193,12 @@ pub async fn run_slam_node(
         &associations_qos,
     )?;
     let services = Services::create(&mut node, args)?;
+    let managed = if n.managed {
+        Some(ManagedServices::create(&mut node, args)?)
+    } else {
+        None
+    };
+    let mut lifecycle = Lifecycle::new();
     // As RViz's "2D Pose Estimate" and Nav2's AMCL have it: relative, reliable.
     let (initialpose_sub, initialpose_topic) =
         pubsub::create_subscription::<PoseWithCovarianceStamped>(
@@ -272,6 +336,8 @@ pub async fn run_slam_node(
         qos_watch,
         participant: context.domain_participant(),
         last_qos_check: None,
+        active: !n.managed,
+        lifecycle: n.managed.then(|| lifecycle.state().label()),
     };
     shell.report_progress();
 
@@ -279,6 +345,10 @@ pub async fn run_slam_node(
         let odom_stream = odom_sub.async_stream();
         let det_stream = det_sub.async_stream();
         let requests = services.requests();
+        let managed_requests = match &managed {
+            Some(m) => m.requests().left_stream(),
+            None => futures::stream::pending().right_stream(),
+        };
         let initialpose_stream = initialpose_sub.async_stream();
         // Without TF subscriptions, streams that never yield keep the loop below uniform.
         let (tf_static_stream, tf_stream) = match &tf_subs {
@@ -295,6 +365,7 @@ pub async fn run_slam_node(
             odom_stream,
             det_stream,
             requests,
+            managed_requests,
             initialpose_stream,
             shutdown,
             tf_static_stream,
@@ -306,6 +377,10 @@ pub async fn run_slam_node(
             tokio::select! {
                 _ = &mut shutdown => break,
                 Some(r) = odom_stream.next() => {
+                    if !shell.active {
+                        shell.core.counters.ignored_while_inactive += 1;
+                        continue;
+                    }
                     match r {
                         Ok((msg, _)) => {
                             shell.rec(|t| &t.odom, &msg);
@@ -319,6 +394,10 @@ pub async fn run_slam_node(
                     shell.after_input();
                 }
                 Some(r) = det_stream.next() => {
+                    if !shell.active {
+                        shell.core.counters.ignored_while_inactive += 1;
+                        continue;
+                    }
                     let now = shell.now_s();
                     match r {
                         Ok((msg, _)) => {
@@ -330,6 +409,10 @@ pub async fn run_slam_node(
                     shell.after_input();
                 }
                 Some(r) = initialpose_stream.next() => {
+                    if !shell.active {
+                        shell.core.counters.ignored_while_inactive += 1;
+                        continue;
+                    }
                     match r {
                         Ok((msg, _)) => {
                             let result = shell.core.set_pose(&msg);
@@ -347,6 +430,10 @@ pub async fn run_slam_node(
                     shell.after_input();
                 }
                 Some(r) = tf_stream.next() => {
+                    if !shell.active {
+                        shell.core.counters.ignored_while_inactive += 1;
+                        continue;
+                    }
                     match r {
                         Ok((msg, _)) => shell.core.on_tf(&msg, false),
                         Err(e) => shell.core.on_undecodable(topics::TF, format!("{e:?}")),
@@ -357,9 +444,33 @@ pub async fn run_slam_node(
                     services.serve(request, &mut shell.core, &shell.rosout);
                     shell.after_input();
                 }
+                Some(request) = managed_requests.next() => {
+                    let Some(m) = &managed else { continue };
+                    let now_ns = u64::try_from(shell.clock.now().to_nanos()).unwrap_or(0);
+                    let log = m.serve(request, &mut lifecycle, now_ns, |t| {
+                        on_transition(&mut shell, t, || {
+                            params::resolve_settings(args, &fqn, &options.params)
+                                .map(|(s, _)| s)
+                                .map_err(|e| e.to_string())
+                        })
+                    });
+                    for line in log {
+                        match line {
+                            Ok(m) => shell.rosout.info(&m),
+                            Err(m) => shell.rosout.warn(&m),
+                        }
+                    }
+                    shell.lifecycle = Some(lifecycle.state().label());
+                    if lifecycle.state() == State::Finalized {
+                        break;
+                    }
+                    shell.after_input();
+                }
                 _ = tick.tick() => {
                     let now = shell.now_s();
-                    shell.core.on_tick(now);
+                    if shell.active {
+                        shell.core.on_tick(now);
+                    }
                     shell.after_input();
                     shell.diagnostics();
                     shell.publish_status();
@@ -368,7 +479,8 @@ pub async fn run_slam_node(
         }
     }
 
-    // Final publication: the latched outputs end with the final estimate.
+    // Final publication: the latched outputs end with the final estimate (a managed node
+    // that was not active publishes nothing; its shutdown transition did this from active).
     shell.publish(true);
     shell.report_progress();
     let c = &shell.core;

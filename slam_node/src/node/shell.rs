@@ -85,6 +85,11 @@ pub(super) struct Shell<'a> {
     pub(super) qos_watch: QosWatch,
     pub(super) participant: DomainParticipant,
     pub(super) last_qos_check: Option<Instant>,
+    /// Inputs are processed and outputs published: always, unless a managed node is not
+    /// in its `active` state.
+    pub(super) active: bool,
+    /// The lifecycle state's label of a managed node, for `/diagnostics`.
+    pub(super) lifecycle: Option<&'static str>,
 }
 
 /// How often discovery is checked for peers whose QoS cannot match.
@@ -136,6 +141,9 @@ impl Shell<'_> {
     /// Publishes the pending pose (and map → odom) before the estimate moves to a later
     /// stamp.
     pub(super) fn publish_pose_now(&mut self) {
+        if !self.active {
+            return;
+        }
         let stamp = self.core.estimate_stamp(self.clock.now());
         if self.core.pose_due(stamp, self.now_s(), true) {
             self.publish_pose(stamp);
@@ -158,8 +166,12 @@ impl Shell<'_> {
         }
     }
 
-    /// Publishes what is due; `force` ignores the throttles (shutdown).
+    /// Publishes what is due (nothing while not active); `force` ignores the throttles
+    /// (shutdown).
     pub(super) fn publish(&mut self, force: bool) {
+        if !self.active {
+            return;
+        }
         let now = Instant::now();
         let stamp = self.core.estimate_stamp(self.clock.now());
         if self.core.pose_due(stamp, self.now_s(), force) {
@@ -249,6 +261,7 @@ impl Shell<'_> {
             pending_detections: c.queue.pending(),
             max_pending_detections: c.settings.node.max_pending_detections,
             paused: c.paused,
+            lifecycle: self.lifecycle,
             landmarks: c.filter.landmark_count(),
             update_times: c.update_times.take(),
             nis_test: c.nis_test.as_ref(),
@@ -283,7 +296,7 @@ impl Shell<'_> {
         // One per applied scan, before the pose and state that include it; only while
         // somebody listens (nothing is replayed on a volatile topic anyway).
         let scans = self.core.take_associations();
-        if !scans.is_empty() && self.wanted(&self.topics.associations) {
+        if self.active && !scans.is_empty() && self.wanted(&self.topics.associations) {
             for a in scans {
                 self.rec(|t| &t.associations, &a);
                 if let Err(e) = self.out.associations.publish(a) {

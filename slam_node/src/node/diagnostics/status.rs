@@ -71,6 +71,8 @@ pub struct NodeState<'a> {
     pub max_pending_detections: usize,
     /// Mapping is paused (`~/pause`): detections are ignored.
     pub paused: bool,
+    /// The lifecycle state's label of a managed node (`managed: true`), `None` otherwise.
+    pub lifecycle: Option<&'static str>,
     /// Landmarks in the map.
     pub landmarks: usize,
     /// The filter's update calls in the window.
@@ -163,7 +165,7 @@ impl StatusWindow {
             Some(ns) => format!("{:.3}", (s.now.to_nanos() - ns) as f64 / 1e9),
             None => "none yet".to_owned(),
         };
-        let values = vec![
+        let mut values = vec![
             KeyValue::new("odometry rate (Hz)", format!("{odometry_hz:.2}")),
             KeyValue::new("detections rate (Hz)", format!("{detections_hz:.2}")),
             KeyValue::new("odometry stamp lag (s)", lag(s.newest_odometry_ns)),
@@ -189,6 +191,13 @@ impl StatusWindow {
                 c.ignored_while_paused.to_string(),
             ),
         ];
+        if let Some(state) = s.lifecycle {
+            values.push(KeyValue::new("lifecycle state", state));
+            values.push(KeyValue::new(
+                "input messages ignored while not active",
+                c.ignored_while_inactive.to_string(),
+            ));
+        }
         let (level, message) = match self.odometry_at_s {
             Some(at) if odometry == 0 => (
                 DiagnosticStatus::WARN,
@@ -204,6 +213,14 @@ impl StatusWindow {
             format!("mapping paused, detections ignored until ~/resume; {message}")
         } else {
             message
+        };
+        let message = match s.lifecycle {
+            Some(state) if state != "active" => format!(
+                "lifecycle state {state}: inputs dropped ({} so far), nothing published \
+                 until activated; {message}",
+                c.ignored_while_inactive
+            ),
+            _ => message,
         };
         self.status("inputs", level, message, values)
     }

@@ -9,6 +9,7 @@ fn state<'a>(counters: &'a Counters, rejected: &'a BTreeMap<&'static str, u64>) 
         pending_detections: 0,
         max_pending_detections: 100,
         paused: false,
+        lifecycle: None,
         landmarks: 0,
         update_times: UpdateTimes::default(),
         nis_test: None,
@@ -259,4 +260,40 @@ fn update_times_take_starts_a_new_window() {
     assert_eq!(first.max, Duration::from_millis(3));
     assert_eq!(first.total, Duration::from_millis(4));
     assert_eq!(t, UpdateTimes::default());
+}
+
+#[test]
+fn a_managed_node_reports_its_state_and_the_inputs_it_ignored() {
+    let (mut c, r) = (Counters::default(), BTreeMap::new());
+    c.ignored_while_inactive = 7;
+    let mut w = StatusWindow::new("/slam_node", 1.0, 0.0).unwrap();
+    let plain = w.build(&state(&c, &r), 1.0);
+    assert!(area(&plain, "inputs")
+        .values
+        .iter()
+        .all(|kv| kv.key != "lifecycle state"));
+    let s = NodeState {
+        lifecycle: Some("inactive"),
+        ..state(&c, &r)
+    };
+    let a = w.build(&s, 2.0);
+    let inputs = area(&a, "inputs");
+    assert_eq!(value(inputs, "lifecycle state"), "inactive");
+    assert_eq!(
+        value(inputs, "input messages ignored while not active"),
+        "7"
+    );
+    assert!(
+        inputs
+            .message
+            .starts_with("lifecycle state inactive: inputs dropped (7 so far), nothing published"),
+        "{}",
+        inputs.message
+    );
+    let active = NodeState {
+        lifecycle: Some("active"),
+        ..state(&c, &r)
+    };
+    let a = w.build(&active, 3.0);
+    assert!(!area(&a, "inputs").message.contains("lifecycle"));
 }
