@@ -16,6 +16,7 @@ sim_node:
       map: map
       odom: odom
       base_link: base_link
+      sensor: camera_link    # a mounted sensor's frame (scenario sensor.mount): /tf_static base_link → it
     qos_depth: 1000          # history of the reliable odom / landmark_detections / ground_truth/pose
     min_subscribers: 1       # wait for this many subscribers on odom AND landmark_detections
     match_timeout_s: 60.0    # ... for at most this long (0 = forever)

@@ -257,12 +257,11 @@ pub fn slam_node_options(
     args: RosArgs,
     publish_tf: bool,
 ) -> Result<SlamNodeOptions, DemoError> {
-    filter_node_options(
-        &method.filter_config(&scenario.filter),
-        initial_pose,
-        args,
-        publish_tf,
-    )
+    // slam_node takes a mounted sensor's pose from the simulator's /tf_static, the frame
+    // its detections are stamped in; a mount in its parameters would only be ignored.
+    let mut filter = method.filter_config(&scenario.filter);
+    filter.sensor_mount = Default::default();
+    filter_node_options(&filter, initial_pose, args, publish_tf)
 }
 
 /// The slam node running `filter` as the demo runs it (see [`slam_node_options`]).

@@ -164,6 +164,18 @@ impl Scenario {
                     .into(),
             ));
         }
+        let (sim, filt) = (&self.simulation.sensor.mount, &self.filter.sensor_mount);
+        if [sim.x_m, sim.y_m, sim.yaw_rad] != [filt.x_m, filt.y_m, filt.yaw_rad] {
+            return Err((
+                "filter.sensor_mount".into(),
+                format!(
+                    "must equal simulation.sensor.mount ({{ x_m: {}, y_m: {}, yaw_rad: {} }}): \
+                     both describe the one sensor (slam_node reads the mount from the \
+                     simulator's /tf_static, the offline runner from the filter section)",
+                    sim.x_m, sim.y_m, sim.yaw_rad
+                ),
+            ));
+        }
         Ok(())
     }
 }

@@ -173,6 +173,9 @@ fn range_scale_corrects_every_landmark_range() {
     }
     for bad in [0.0, -1.0, f64::NAN] {
         scaled.dataset.range_scale = bad;
-        assert!(dataset_run::DatasetInput::load(&scaled.dataset).is_err(), "{bad}");
+        assert!(
+            dataset_run::DatasetInput::load(&scaled.dataset).is_err(),
+            "{bad}"
+        );
     }
 }

@@ -21,8 +21,11 @@ use ros_runtime::dds_test_support::require_private_netns;
 use sim_node::node::eval::EstimateSource;
 
 fn offline(scenario: &str, seed: u64) -> (RunReport, RunResult) {
-    let s = Scenario::load_arg(scenario).unwrap();
-    let mc = monte_carlo::run(&s, seed, 1, 1, &|| {}).unwrap();
+    offline_scenario(&Scenario::load_arg(scenario).unwrap(), seed)
+}
+
+fn offline_scenario(s: &Scenario, seed: u64) -> (RunReport, RunResult) {
+    let mc = monte_carlo::run(s, seed, 1, 1, &|| {}).unwrap();
     (RunReport::from_monte_carlo(&mc), mc.first_run)
 }
 
@@ -171,4 +174,75 @@ async fn remapped_topics_carry_the_same_run() {
     assert_eq!(outcome.slam_nodes[1].topics.detections, "/fiducials");
     assert_eq!(outcome.slam_nodes[1].topics.pose, "/baseline/slam/pose");
     assert_same(&outcome, &offline("lab_yard", 7));
+}
+
+/// Equal JSON, numbers to a relative 1e-9.
+fn assert_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0),
+                "{at}: {x} vs {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: lengths");
+            for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                assert_close(x, y, &format!("{at}[{i}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{at}: keys"
+            );
+            for (k, v) in x {
+                assert_close(v, &y[k], &format!("{at}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs a private network namespace: run scripts/test.sh"]
+async fn a_mounted_sensor_over_tf_static_equals_the_offline_run() {
+    // The camera sits 0.3 m ahead and 0.1 m right of the robot's origin, turned 0.4 rad
+    // left: the simulator stamps its detections in `camera_link` and puts base_link →
+    // camera_link on /tf_static; the slam nodes compose the mount from the TF buffer, the
+    // offline runner takes it from the filter section.
+    require_private_netns();
+    let mut cfg = DemoConfig::new("lab_yard", 178).unwrap();
+    let mount = sim_node::config::SensorMount {
+        x_m: 0.3,
+        y_m: -0.1,
+        yaw_rad: 0.4,
+    };
+    cfg.scenario.simulation.sensor.mount = mount;
+    cfg.node_scenario.simulation.sensor.mount = mount;
+    cfg.scenario.filter.sensor_mount = slam_node::config::SensorMountConfig {
+        x_m: mount.x_m,
+        y_m: mount.y_m,
+        yaw_rad: mount.yaw_rad,
+    };
+    let scenario = cfg.scenario.clone();
+    let outcome = demo(cfg).await;
+    assert!(outcome.exact(), "every estimate arrived: {:?}", outcome.sim);
+    // The slam nodes rebuild the mount's yaw from the quaternion on /tf_static, which
+    // rounds in the last bits: the same run to 1e-9, not bit for bit.
+    let offline_report = offline_scenario(&scenario, 7).0;
+    assert_close(
+        &serde_json::from_str(&outcome.report.to_json()).unwrap(),
+        &serde_json::from_str(&offline_report.to_json()).unwrap(),
+        "report",
+    );
+    let at_origin = offline("lab_yard", 7).0;
+    assert_ne!(
+        outcome.report.to_json(),
+        at_origin.to_json(),
+        "the mount changes the measurements"
+    );
 }

@@ -180,6 +180,34 @@ pub struct SensorConfig {
     /// Whether detections carry landmark IDs (`supplied`, default) or not (`withheld`).
     #[serde(default)]
     pub ids: IdMode,
+    /// The sensor's pose on the robot (default: at the robot's origin, looking ahead).
+    /// Range, bearing and the field of view are the sensor's own.
+    #[serde(default, skip_serializing_if = "SensorMount::is_identity")]
+    pub mount: SensorMount,
+}
+
+/// A sensor's planar pose in the robot frame (`base_link` → sensor).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorMount {
+    /// Forward offset, m.
+    pub x_m: f64,
+    /// Leftward offset, m.
+    pub y_m: f64,
+    /// Yaw of the sensor's x axis from the robot's, rad.
+    pub yaw_rad: f64,
+}
+
+impl SensorMount {
+    /// At the robot's origin, looking ahead: measurements are the robot's own.
+    pub fn is_identity(&self) -> bool {
+        *self == SensorMount::default()
+    }
+
+    /// `[x_m, y_m, yaw_rad]`.
+    pub fn pose(&self) -> [f64; 3] {
+        [self.x_m, self.y_m, self.yaw_rad]
+    }
 }
 
 fn default_one() -> f64 {
@@ -449,6 +477,9 @@ impl SimConfig {
         }
         non_negative("sensor.noise_std.range_m", s.noise_std.range_m)?;
         non_negative("sensor.noise_std.bearing_rad", s.noise_std.bearing_rad)?;
+        finite("sensor.mount.x_m", s.mount.x_m)?;
+        finite("sensor.mount.y_m", s.mount.y_m)?;
+        finite("sensor.mount.yaw_rad", s.mount.yaw_rad)?;
 
         let f = &self.faults;
         non_negative("faults.clutter_mean_per_scan", f.clutter_mean_per_scan)?;

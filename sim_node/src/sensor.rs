@@ -5,7 +5,9 @@
 //! r = √(Δx² + Δy²) + n_r + b_r,                       n_r ~ N(0, σ_r²)
 //! β = wrap(atan2(Δy, Δx) − θ + n_β + b_β),            n_β ~ N(0, σ_β²)
 //! ```
-//! (body-frame bearing, wrapped to (−π, π]; `b_r`, `b_β` are the fault biases, 0 by default).
+//! (sensor-frame bearing, wrapped to (−π, π]; `b_r`, `b_β` are the fault biases, 0 by
+//! default), where `[x, y, θ]` is the sensor's pose: the robot's pose `⊕` the mount
+//! (`SensorConfig::mount`), or the robot's pose itself for a sensor at the origin.
 //! A landmark is visible when `min_range ≤ r_true ≤ max_range` and `|β_true| ≤ fov/2`.
 //!
 //! **Negative ranges.** A real sensor never reports a negative range, and clamping to 0
@@ -32,7 +34,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Poisson, StandardNormal};
 use serde::{Deserialize, Serialize};
-use slam_math::wrap_angle;
+use slam_math::{se2, wrap_angle};
 
 /// Number of range-noise draws before a detection whose range stays negative is dropped.
 pub const MAX_RANGE_REDRAWS: usize = 16;
@@ -138,6 +140,13 @@ impl Sensor {
         } = rngs;
         let f = &self.faults;
         let supplied = self.cfg.ids == IdMode::Supplied;
+        // The identity mount is skipped rather than composed, so that a sensor at the
+        // origin measures bit for bit as before (`compose` rewraps the heading).
+        let pose = if self.cfg.mount.is_identity() {
+            pose
+        } else {
+            se2::compose(pose, self.cfg.mount.pose())
+        };
         let mut out: Vec<(Detection, Option<u32>)> = Vec::new();
 
         for (i, lm) in landmarks.iter().enumerate() {

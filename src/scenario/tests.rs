@@ -87,6 +87,20 @@ fn invalid_values_name_the_key() {
 }
 
 #[test]
+fn the_sensor_mount_is_the_same_in_both_sections() {
+    let mounted = GOOD.replace(
+        "noise_std: { range_m: 0.1, bearing_rad: 0.05 }\nfilter",
+        "noise_std: { range_m: 0.1, bearing_rad: 0.05 }\n    \
+         mount: { x_m: 0.2, y_m: 0.0, yaw_rad: 0.5 }\nfilter",
+    );
+    let e = err(&mounted);
+    assert_eq!(e.key(), Some("filter.sensor_mount"), "{e}");
+    let both = format!("{mounted}  sensor_mount: {{ x_m: 0.2, y_m: 0.0, yaw_rad: 0.5 }}\n");
+    let s = Scenario::from_yaml_str("x.yaml", &both).unwrap();
+    assert_eq!(s.simulation.sensor.mount.pose(), [0.2, 0.0, 0.5]);
+}
+
+#[test]
 fn shipped_scenarios_load_by_name() {
     for name in ["lab_yard", "course_default", "q3_noise_equal"] {
         let s = Scenario::load_arg(name).unwrap();

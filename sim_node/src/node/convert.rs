@@ -50,8 +50,12 @@ pub struct Frames {
     pub map: String,
     /// Odometry frame (`odom`).
     pub odom: String,
-    /// Robot frame (`base_link`), also the frame of the detections.
+    /// Robot frame (`base_link`), also the frame of the detections of a sensor at the
+    /// robot's origin.
     pub base_link: String,
+    /// Frame of a mounted sensor (`camera_link`): its detections are stamped in it, and
+    /// `base_link` → it goes on `/tf_static`.
+    pub sensor: String,
 }
 
 impl Default for Frames {
@@ -60,6 +64,7 @@ impl Default for Frames {
             map: "map".into(),
             odom: "odom".into(),
             base_link: "base_link".into(),
+            sensor: "camera_link".into(),
         }
     }
 }
@@ -171,22 +176,45 @@ pub fn odometry_msg(
     }
 }
 
-/// `mrpt_msgs/ObservationRangeBearing` for one scan, in `base_link` with the sensor at the
-/// robot origin (identity `sensor_pose_on_robot`): range, `yaw` = bearing, pitch 0, `id` or
-/// −1 when withheld; sensor limits and noise from the configuration.
+/// `mrpt_msgs/ObservationRangeBearing` for one scan with an identity
+/// `sensor_pose_on_robot`: in `base_link` for a sensor at the robot origin, in the sensor's
+/// own frame for a mounted one (its pose is on `/tf_static`, [`sensor_tf_static_msg`]).
+/// Range, `yaw` = bearing, pitch 0, `id` or −1 when withheld; sensor limits and noise from
+/// the configuration.
 pub fn detections_msg(
     stamp: Time,
     frames: &Frames,
     scan: &Scan,
     sensor: &SensorConfig,
 ) -> ObservationRangeBearing {
-    range_bearing_msg(
+    let mut m = range_bearing_msg(
         stamp,
         frames,
         scan,
         [sensor.min_range_m, sensor.max_range_m],
         sensor.noise_std,
-    )
+    );
+    if !sensor.mount.is_identity() {
+        m.header.frame_id = frames.sensor.clone();
+    }
+    m
+}
+
+/// `/tf_static` message with `base_link` → sensor for a mounted sensor (`None` for a sensor
+/// at the robot origin, whose detections are in `base_link`). Static transforms carry
+/// stamp 0 in this node: they hold at every time.
+pub fn sensor_tf_static_msg(frames: &Frames, sensor: &SensorConfig) -> Option<TFMessage> {
+    let m = &sensor.mount;
+    (!m.is_identity()).then(|| TFMessage {
+        transforms: vec![TransformStamped {
+            header: Header::new(Time::ZERO, frames.base_link.clone()),
+            child_frame_id: frames.sensor.clone(),
+            transform: Transform {
+                translation: Vector3::new(m.x_m, m.y_m, 0.0),
+                rotation: Quaternion::from_yaw(m.yaw_rad),
+            },
+        }],
+    })
 }
 
 /// The same message with the sensor's range limits `[min, max]` and noise σ given directly

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::convert::Frames;
 
-/// Frame names (`frames.map`, `frames.odom`, `frames.base_link`).
+/// Frame names (`frames.map`, `frames.odom`, `frames.base_link`, `frames.sensor`).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FrameParams {
@@ -16,8 +16,11 @@ pub struct FrameParams {
     pub map: String,
     /// Odometry frame (parent of `/tf` odom → base_link).
     pub odom: String,
-    /// Robot frame; also the frame of the detections.
+    /// Robot frame; also the frame of the detections of a sensor at the robot's origin.
     pub base_link: String,
+    /// Frame of a mounted sensor (`sensor.mount` in the scenario): its detections are in
+    /// it, and `base_link` → it is published on `/tf_static`.
+    pub sensor: String,
 }
 
 impl Default for FrameParams {
@@ -27,6 +30,7 @@ impl Default for FrameParams {
             map: f.map,
             odom: f.odom,
             base_link: f.base_link,
+            sensor: f.sensor,
         }
     }
 }
@@ -38,6 +42,7 @@ impl FrameParams {
             map: self.map.clone(),
             odom: self.odom.clone(),
             base_link: self.base_link.clone(),
+            sensor: self.sensor.clone(),
         }
     }
 }
@@ -195,6 +200,7 @@ impl SimNodeParams {
             ("frames.map", &self.frames.map),
             ("frames.odom", &self.frames.odom),
             ("frames.base_link", &self.frames.base_link),
+            ("frames.sensor", &self.frames.sensor),
         ] {
             if name.is_empty() || name.starts_with('/') || name.contains(char::is_whitespace) {
                 return Err(format!(

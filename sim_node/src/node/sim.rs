@@ -53,6 +53,7 @@ use self::gate::StepServices;
 use super::convert::{self, DeadReckoning, Frames, StepClock, StepStamps};
 use super::params::SimNodeParams;
 use super::scenario::NodeScenario;
+use crate::config::SensorConfig;
 use crate::simulator::Simulator;
 
 /// Errors that end the simulator node.
@@ -190,7 +191,7 @@ pub async fn run_sim_node(
     );
     let rosout = Rosout::new(&node, &identity, log_level);
 
-    let built = build(&mut node, &args, &params).map_err(SimNodeError::Runtime);
+    let built = build(&mut node, &args, &params, &cfg.sensor).map_err(SimNodeError::Runtime);
     let mut io = match built {
         Ok(io) => io,
         Err(e) => {
@@ -254,6 +255,8 @@ struct Io {
     truth_pose: Out<PoseStamped>,
     truth_landmarks: Out<MarkerArray>,
     tf: Out<TFMessage>,
+    /// `base_link` → sensor, for a mounted sensor only.
+    tf_static: Option<Out<TFMessage>>,
     clock: Option<ClockPublisher>,
     pose_watches: Vec<StampWatch<PoseWithCovarianceStamped>>,
     state_watches: Vec<StampWatch<SlamState>>,
@@ -271,7 +274,12 @@ impl Io {
     }
 }
 
-fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, RuntimeError> {
+fn build(
+    node: &mut Node,
+    args: &RosArgs,
+    params: &SimNodeParams,
+    sensor_cfg: &SensorConfig,
+) -> Result<Io, RuntimeError> {
     let depth = params.qos_depth as usize;
     let sensor = qos::sensor_reliable(depth);
     let (p, t) = pubsub::create_publisher::<OdometryMsg>(node, args, "odom", &sensor)?;
@@ -294,6 +302,13 @@ fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, 
     let truth_landmarks = Out::new(p, t);
     let (p, t) = pubsub::create_publisher::<TFMessage>(node, args, "/tf", &qos::tf())?;
     let tf = Out::new(p, t);
+    let tf_static = if sensor_cfg.mount.is_identity() {
+        None
+    } else {
+        let (p, t) =
+            pubsub::create_publisher::<TFMessage>(node, args, "/tf_static", &qos::tf_static())?;
+        Some(Out::new(p, t))
+    };
     let clock = if params.publish_clock {
         Some(ClockPublisher::new(node)?)
     } else {
@@ -320,6 +335,7 @@ fn build(node: &mut Node, args: &RosArgs, params: &SimNodeParams) -> Result<Io, 
         truth_pose,
         truth_landmarks,
         tf,
+        tf_static,
         clock,
         pose_watches,
         state_watches,
@@ -375,6 +391,14 @@ async fn simulate(
         )
         .await?;
 
+    // A mounted sensor's pose, latched too: detections in its frame need it.
+    if let (Some(out), Some(msg)) = (
+        &io.tf_static,
+        convert::sensor_tf_static_msg(frames, &cfg.sensor),
+    ) {
+        out.send(msg, &mut retries, &warn, rosout).await?;
+    }
+
     let match_timeout = secs(params.match_timeout_s);
     if params.min_subscribers > 0 {
         rosout.info(&format!(
@@ -384,6 +408,9 @@ async fn simulate(
     }
     wait_for_subscribers(node, &io.odom, params.min_subscribers, match_timeout).await?;
     wait_for_subscribers(node, &io.detections, params.min_subscribers, match_timeout).await?;
+    if let Some(out) = &io.tf_static {
+        wait_for_subscribers(node, out, params.min_subscribers, match_timeout).await?;
+    }
     if wait_for_flow_publishers {
         let forever = Duration::from_secs(365 * 24 * 3600);
         let t = match_timeout.unwrap_or(forever);

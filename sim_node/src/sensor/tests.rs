@@ -1,5 +1,5 @@
 use super::*;
-use crate::config::SensorNoiseStd;
+use crate::config::{SensorMount, SensorNoiseStd};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use std::f64::consts::{PI, TAU};
@@ -15,6 +15,7 @@ fn cfg(fov: f64, min: f64, max: f64, sr: f64, sb: f64) -> SensorConfig {
             bearing_rad: sb,
         },
         ids: IdMode::Supplied,
+        mount: SensorMount::default(),
     }
 }
 
@@ -146,4 +147,30 @@ fn shuffled_order() {
         }
     }
     assert!(in_order <= 1);
+}
+
+#[test]
+fn a_mounted_sensor_measures_from_its_own_pose() {
+    // Robot at (1, 2) facing +y; sensor 0.5 m ahead of it, turned 90° left (facing −x).
+    // The landmark at (−2, 2.5) is 3 m straight ahead of the sensor at (1, 2.5).
+    let mut c = cfg(PI / 2.0, 0.0, 10.0, 0.0, 0.0);
+    c.mount = SensorMount {
+        x_m: 0.5,
+        y_m: 0.0,
+        yaw_rad: PI / 2.0,
+    };
+    let s = Sensor::new(&c, &FaultsConfig::default()).unwrap();
+    let (scan, _) = run(
+        &s,
+        [1.0, 2.0, PI / 2.0],
+        &[lm(1, -2.0, 2.5), lm(2, 1.0, 5.0)],
+        3,
+    );
+    // The second landmark is straight ahead of the robot but 90° off the sensor's axis,
+    // outside its 90° field of view.
+    assert_eq!(scan.detections.len(), 1);
+    let d = scan.detections[0];
+    assert_eq!(d.id, Some(1));
+    assert!((d.range_m - 3.0).abs() < 1e-12, "{d:?}");
+    assert!(d.bearing_rad.abs() < 1e-12, "{d:?}");
 }
