@@ -10,6 +10,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SlamState.msg"
   "msg/EvaluationState.msg"
   "msg/Associations.msg"
+  "msg/UpdateDetails.msg"
   "srv/SetPose.srv"
   DEPENDENCIES std_msgs geometry_msgs
 )

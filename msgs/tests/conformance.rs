@@ -15,7 +15,9 @@ use std::{fmt::Debug, fs, path::PathBuf};
 use msgs::{
     builtin_interfaces::{Duration, Time},
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
-    ekf_slam_msgs::{Associations, EvaluationState, SetPoseRequest, SetPoseResponse, SlamState},
+    ekf_slam_msgs::{
+        Associations, EvaluationState, SetPoseRequest, SetPoseResponse, SlamState, UpdateDetails,
+    },
     from_cdr,
     geometry_msgs::{
         Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
@@ -58,6 +60,47 @@ fn b(i: u32, k: u32) -> Vec<u8> {
 }
 
 // ------------------------------------------------------------------------------ builders
+/// `UPDATE_DETAILS_FLOATS` of gen_vectors.py: the j-th float64 per-detection array of
+/// `UpdateDetails` holds `f(800 + 20 j + k)` for `k < 3 size` (three detections).
+fn update_details() -> UpdateDetails {
+    let arr = |j: i32, size: i32| {
+        (0..3 * size)
+            .map(|k| f(800 + 20 * j + k))
+            .collect::<Vec<_>>()
+    };
+    UpdateDetails {
+        header: header(700, "map"),
+        jacobians: "invariant+iterated 3".into(),
+        prior_pose: [f(701), f(702), f(703)],
+        nis_dof: u(704),
+        nis: f(705),
+        prior_state_rows: vec![0, 1, 2, n(706), n(707)],
+        prior_mean: (0..5).map(|k| f(710 + k)).collect(),
+        prior_covariance: (0..25).map(|k| f(720 + k)).collect(),
+        outcomes: vec![0, 1, 3],
+        landmark_ids: vec![n(750), n(751), -1],
+        reject_reasons: vec![String::new(), String::new(), "outside_gate".into()],
+        measured: (0..6).map(|k| f(752 + k)).collect(),
+        state_indices: vec![n(758), n(759), -1],
+        fused_rows: vec![3, 0, 0],
+        predicted: arr(0, 2),
+        innovation: arr(1, 2),
+        innovation_covariance: arr(2, 4),
+        measurement_noise: arr(3, 4),
+        detection_nis: arr(4, 1),
+        h_robot: arr(5, 6),
+        h_landmark: arr(6, 4),
+        gain_robot: arr(7, 6),
+        gain_landmark: arr(8, 4),
+        landmark_position: arr(9, 2),
+        g_robot: arr(10, 6),
+        g_measurement: arr(11, 4),
+        robot_covariance: arr(12, 9),
+        landmark_covariance: arr(13, 4),
+        landmark_robot_covariance: arr(14, 6),
+    }
+}
+
 fn time(i: i32) -> Time {
     Time {
         sec: n(i),
@@ -253,6 +296,16 @@ where
     if tail.len() <= 3 && tail.clone().all(|k| v.uninitialized.contains(&k)) {
         expected.truncate(ours.len());
     }
+    // Fast-CDR's size estimate counts 8-byte alignment after the length of an empty float64
+    // sequence that its serializer does not write, and rclpy returns the estimated length:
+    // an UpdateDetails without detections carries 4 unwritten bytes per such sequence at
+    // its end. Those are slack, not content; `from_cdr` accepts only up to 3 of them.
+    let slack = T::ros_type_name() == "ekf_slam_msgs/msg/UpdateDetails"
+        && tail.len() > 3
+        && tail.clone().all(|k| v.uninitialized.contains(&k));
+    if slack {
+        expected.truncate(ours.len());
+    }
     if let Some(k) = (0..ours.len().max(expected.len())).find(|&k| ours.get(k) != expected.get(k)) {
         panic!(
             "{case}: first difference at byte {k} (ours {} bytes, rclpy {} bytes)\n ours: {:02x?}\nrclpy: {:02x?}",
@@ -262,7 +315,7 @@ where
             &expected[k.saturating_sub(8)..(k + 8).min(expected.len())],
         );
     }
-    let back: T = from_cdr(&v.bytes).expect("deserialize");
+    let back: T = from_cdr(if slack { &expected } else { &v.bytes }).expect("deserialize");
     assert_eq!(&back, value, "{case}: deserialized value");
 }
 
@@ -373,6 +426,8 @@ cases! {
         innovation_log_det: f(615),
     };
     ekf_slam_msgs__Associations__default => Associations::default();
+    ekf_slam_msgs__UpdateDetails => update_details();
+    ekf_slam_msgs__UpdateDetails__default => UpdateDetails::default();
     ekf_slam_msgs__SetPose_Request => SetPoseRequest {
         pose: PoseWithCovarianceStamped {
             header: header(800, "map"),

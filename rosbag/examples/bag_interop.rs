@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 
 use msgs::builtin_interfaces::{Duration, Time};
-use msgs::ekf_slam_msgs::{Associations, EvaluationState, SlamState};
+use msgs::ekf_slam_msgs::{Associations, EvaluationState, SlamState, UpdateDetails};
 use msgs::geometry_msgs::{
     Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Transform,
     TransformStamped, Vector3,
@@ -54,6 +54,7 @@ fn decoders() -> BTreeMap<String, Decoder> {
         decoder::<SlamState>(),
         decoder::<EvaluationState>(),
         decoder::<Associations>(),
+        decoder::<UpdateDetails>(),
     ])
 }
 
@@ -315,6 +316,45 @@ fn sample() -> Sample {
             nis_dof: 2,
             nis: 0.5,
             innovation_log_det: -3.0,
+        },
+    );
+    // One fused detection; the placement arrays, NaN in the node's messages, are zeros
+    // here so that the JSON comparison (no NaN in JSON) sees every field.
+    let seq = |k: usize, base: f64| (0..k).map(|j| base + 0.25 * j as f64).collect::<Vec<_>>();
+    s.push(
+        "/slam/update",
+        QosProfile::reliable(10),
+        t0 + 19,
+        UpdateDetails {
+            header: stamp(1),
+            jacobians: "invariant".into(),
+            prior_pose: [1.0, 2.0, 0.5],
+            nis_dof: 2,
+            nis: 0.5,
+            prior_state_rows: vec![0, 1, 2, 3, 4],
+            prior_mean: seq(5, 1.0),
+            prior_covariance: seq(25, 0.01),
+            outcomes: vec![UpdateDetails::UPDATED],
+            landmark_ids: vec![7],
+            reject_reasons: vec![String::new()],
+            measured: vec![3.5, 0.25],
+            state_indices: vec![3],
+            fused_rows: vec![UpdateDetails::ROW_RANGE | UpdateDetails::ROW_BEARING],
+            predicted: vec![3.4, 0.24],
+            innovation: vec![0.1, 0.01],
+            innovation_covariance: seq(4, 0.02),
+            measurement_noise: vec![0.01, 0.0, 0.0, 0.0012],
+            detection_nis: vec![0.5],
+            h_robot: seq(6, -1.0),
+            h_landmark: seq(4, 0.5),
+            gain_robot: seq(6, 0.1),
+            gain_landmark: seq(4, 0.2),
+            landmark_position: vec![0.0; 2],
+            g_robot: vec![0.0; 6],
+            g_measurement: vec![0.0; 4],
+            robot_covariance: vec![0.0; 9],
+            landmark_covariance: vec![0.0; 4],
+            landmark_robot_covariance: vec![0.0; 6],
         },
     );
     s

@@ -89,6 +89,7 @@ pub const DEFINITIONS: &[MsgDefinition] = &[
     ours!("Associations"),
     ours!("EvaluationState"),
     ours!("SlamState"),
+    ours!("UpdateDetails"),
 ];
 
 /// Splits `pkg/msg/Name` or `pkg/Name` into `(pkg, Name)`.

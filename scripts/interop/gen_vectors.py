@@ -61,11 +61,22 @@ def b(i, k):
     return [(7 * i + 13 * j) % 256 for j in range(k)]
 
 
+# The float64 per-detection arrays of UpdateDetails with their entries per detection: the
+# j-th holds f(800 + 20 * j + k) for k < 3 * size (three detections).
+UPDATE_DETAILS_FLOATS = [
+    ("predicted", 2), ("innovation", 2), ("innovation_covariance", 4),
+    ("measurement_noise", 4), ("detection_nis", 1), ("h_robot", 6), ("h_landmark", 4),
+    ("gain_robot", 6), ("gain_landmark", 4), ("landmark_position", 2), ("g_robot", 6),
+    ("g_measurement", 4), ("robot_covariance", 9), ("landmark_covariance", 4),
+    ("landmark_robot_covariance", 6),
+]
+
+
 # ----------------------------------------------------------------------------- builders
 def cases():
     from builtin_interfaces.msg import Duration, Time
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState
+    from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState, UpdateDetails
     from ekf_slam_msgs.srv import SetPose
     from lifecycle_msgs.msg import State, Transition, TransitionDescription, TransitionEvent
     from lifecycle_msgs.srv import (ChangeState, GetAvailableStates, GetAvailableTransitions,
@@ -219,6 +230,18 @@ def cases():
             confirmed_ids=[n(610)], removed_ids=[n(611), n(612)],
             nis_dof=u(613), nis=f(614), innovation_log_det=f(615)),
         "ekf_slam_msgs__Associations__default": Associations(),
+        "ekf_slam_msgs__UpdateDetails": UpdateDetails(
+            header=header(700, "map"), jacobians="invariant+iterated 3", prior_pose=[f(701), f(702), f(703)], nis_dof=u(704),
+            nis=f(705), prior_state_rows=[0, 1, 2, n(706), n(707)],
+            prior_mean=[f(710 + k) for k in range(5)],
+            prior_covariance=[f(720 + k) for k in range(25)],
+            outcomes=[0, 1, 3], landmark_ids=[n(750), n(751), -1],
+            reject_reasons=["", "", "outside_gate"],
+            measured=[f(752 + k) for k in range(6)], state_indices=[n(758), n(759), -1],
+            fused_rows=[3, 0, 0],
+            **{name: [f(800 + 20 * j + k) for k in range(3 * size)]
+               for j, (name, size) in enumerate(UPDATE_DETAILS_FLOATS)}),
+        "ekf_slam_msgs__UpdateDetails__default": UpdateDetails(),
         "ekf_slam_msgs__SetPose_Request": SetPose.Request(
             pose=PoseWithCovarianceStamped(header=header(800, "map"), pose=pose_cov(801))),
         "ekf_slam_msgs__SetPose_Response": SetPose.Response(

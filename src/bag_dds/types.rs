@@ -2,7 +2,7 @@
 //! the nodes publish. A topic of another type is refused by name (subscribing needs the
 //! type to decode the sample).
 
-use msgs::ekf_slam_msgs::{Associations, EvaluationState, SlamState};
+use msgs::ekf_slam_msgs::{Associations, EvaluationState, SlamState, UpdateDetails};
 use msgs::geometry_msgs::{PoseStamped, PoseWithCovarianceStamped};
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
@@ -45,6 +45,7 @@ pub fn with_type<V: TypeVisitor>(type_name: &str, visitor: V) -> Option<V::Outpu
         Clock,
         SlamState,
         Associations,
+        UpdateDetails,
         EvaluationState,
     );
     None

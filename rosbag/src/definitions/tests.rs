@@ -98,6 +98,7 @@ fn every_msgs_type_is_carried() {
         SlamState,
         EvaluationState,
         Associations,
+        UpdateDetails,
     );
 }
 

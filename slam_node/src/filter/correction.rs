@@ -109,7 +109,12 @@ impl EkfSlam {
         {
             return Err(FilterError::Numerical("non-finite gain".into()));
         }
-        if let (Some(ins), Some(s)) = (self.inspector.as_deref_mut(), s_inspected) {
+        let prior_mean = s_inspected
+            .is_some()
+            .then(|| DVector::from_fn(cols.len(), |i, _| self.mean[cols[i]]));
+        if let (Some(ins), Some(s), Some(prior_mean)) =
+            (self.inspector.as_deref_mut(), s_inspected, prior_mean)
+        {
             // K[r, :]ᵀ = L⁻ᵀ V[r, :]ᵀ for the robot rows and the observed landmarks' rows.
             let lt = l.transpose();
             let mut gain_rows = Vec::new();
@@ -117,7 +122,15 @@ impl EkfSlam {
                 let k = lt.solve_upper_triangular(&v_t.column(row).into_owned());
                 gain_rows.push((row, k.unwrap_or_else(|| DVector::from_element(m, f64::NAN))));
             }
-            ins.correction = Some(super::inspect::CorrectionDetails { s, gain_rows });
+            ins.correction = Some(super::inspect::CorrectionDetails {
+                s,
+                gain_rows,
+                prior_mean,
+                prior_covariance: DMatrix::from_fn(cols.len(), cols.len(), |i, j| {
+                    p_cols[(cols[i], j)]
+                }),
+                prior_rows: cols.clone(),
+            });
         }
         // Gain error of the computed K: Dᵀ = L Vᵀ − Bᵀ, Eᵀ = L⁻¹ Dᵀ.
         let d_t = &l * &v_t - &b_t;

@@ -13,7 +13,7 @@
 //! joint `S`, its gain rows are its two columns of the joint `K = P Hᵀ S⁻¹`, and its `nis`
 //! is `νᵢᵀ Sᵢᵢ⁻¹ νᵢ` over that block (the batch NIS is [`UpdateInspection::nis`]).
 
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x3};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x3, Matrix3};
 
 use super::linearity::Rows;
 use super::{EkfSlam, ObservationOutcome};
@@ -36,6 +36,8 @@ pub struct FusedDetection {
     pub innovation: [f64; 2],
     /// This detection's 2×2 block of the batch's `S = H P Hᵀ + R`.
     pub s: Matrix2<f64>,
+    /// Its measurement noise `R` (2×2).
+    pub r: Matrix2<f64>,
     /// `νᵀ S⁻¹ ν` over that block.
     pub nis: f64,
     /// ∂h/∂(x, y, θ) (2×3).
@@ -61,6 +63,11 @@ pub struct NewLandmark {
     pub g_robot: Matrix2x3<f64>,
     /// `G_z = ∂g/∂(range, bearing)` (2×2).
     pub g_measurement: Matrix2<f64>,
+    /// The measurement noise `R` it was placed with (2×2).
+    pub r: Matrix2<f64>,
+    /// The robot covariance `P_rr` it was placed from: the pose after the scan's
+    /// correction (3×3).
+    pub robot_covariance: Matrix3<f64>,
     /// The created `P_LL = G_r P_rr G_rᵀ + G_z R G_zᵀ`.
     pub covariance: Matrix2<f64>,
     /// The created cross-covariance with the robot, `P_Lr = G_r P_rr` (2×3); its
@@ -94,14 +101,26 @@ pub struct UpdateInspection {
     pub nis: Option<f64>,
     /// Its degrees of freedom.
     pub nis_dof: usize,
+    /// Rows of the joint state the prior below covers: the robot (0, 1, 2), then each
+    /// fused landmark's (x, y) in the order of the batch; all `S` and `K` entries above
+    /// can be recomputed from these rows alone, as `H` is zero elsewhere.
+    pub prior_rows: Vec<usize>,
+    /// The mean at `prior_rows` before the update.
+    pub prior_mean: DVector<f64>,
+    /// The covariance over `prior_rows` before the update.
+    pub prior_covariance: DMatrix<f64>,
 }
 
-/// What the batched correction hands back while inspecting: the joint `S` and the gain
-/// rows asked for (`(state row, row of K over the batch's m columns)`).
+/// What the batched correction hands back while inspecting: the joint `S`, the gain
+/// rows asked for (`(state row, row of K over the batch's m columns)`), and the prior mean
+/// and covariance over the touched rows (robot + observed landmarks).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct CorrectionDetails {
     pub s: DMatrix<f64>,
     pub gain_rows: Vec<(usize, DVector<f64>)>,
+    pub prior_rows: Vec<usize>,
+    pub prior_mean: DVector<f64>,
+    pub prior_covariance: DMatrix<f64>,
 }
 
 impl CorrectionDetails {
@@ -152,8 +171,26 @@ impl EkfSlam {
         let Some(ins) = self.inspector.as_deref_mut() else {
             return;
         };
-        let correction = ins.correction.take().unwrap_or_default();
+        let correction = ins.correction.take();
         let created = std::mem::take(&mut ins.created);
+        // Without a correction the robot's rows are the whole prior that mattered (new
+        // landmarks are placed from it, unchanged).
+        let (prior_rows, prior_mean, prior_covariance) = match &correction {
+            Some(c) => (
+                c.prior_rows.clone(),
+                c.prior_mean.clone(),
+                c.prior_covariance.clone(),
+            ),
+            None => {
+                let p = self.cov.gather_columns(&[0, 1, 2]);
+                (
+                    vec![0, 1, 2],
+                    DVector::from_column_slice(&prior_pose),
+                    DMatrix::from_fn(3, 3, |i, j| p[(i, j)]),
+                )
+            }
+        };
+        let correction = correction.unwrap_or_default();
         let mut detections: Vec<DetectionInspection> = report
             .outcomes
             .iter()
@@ -204,6 +241,10 @@ impl EkfSlam {
                 ],
                 innovation: [nu[0], nu[1]],
                 s,
+                r: Matrix2::from_fn(|r, q| match (row_of(r), row_of(q)) {
+                    (Some(a), Some(c)) => b.r[(a, c)],
+                    _ => f64::NAN,
+                }),
                 nis,
                 h_robot: Matrix2x3::from_fn(|r, q| pick(&b.h_robot, r, q)),
                 h_landmark: Matrix2::from_fn(|r, q| pick(&b.h_landmark, r, q)),
@@ -224,6 +265,9 @@ impl EkfSlam {
             detections,
             nis: report.nis,
             nis_dof: report.nis_dof,
+            prior_rows,
+            prior_mean,
+            prior_covariance,
         });
     }
 }

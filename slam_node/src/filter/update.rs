@@ -225,6 +225,8 @@ impl EkfSlam {
                 position: [inv.landmark.x, inv.landmark.y],
                 g_robot: inv.g_robot,
                 g_measurement: inv.g_measurement,
+                r,
+                robot_covariance: prr,
                 covariance: block,
                 cross_robot: nalgebra::Matrix2x3::from_fn(|i, j| cross[(i, j)]),
             });

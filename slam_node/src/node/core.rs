@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use msgs::builtin_interfaces::Time;
-use msgs::ekf_slam_msgs::{Associations, SlamState};
+use msgs::ekf_slam_msgs::{Associations, SlamState, UpdateDetails};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
@@ -74,6 +74,11 @@ pub(crate) struct Core {
     events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
     /// `slam/associations` of the scans applied since the last `take_associations`.
     associations: Vec<Associations>,
+    /// `slam/update` of the scans applied since the last `take_updates` (only while
+    /// inspecting).
+    updates: Vec<UpdateDetails>,
+    /// The filter records each update's inspection (someone listens on `slam/update`).
+    inspecting: bool,
     /// Detections are ignored (counted) while paused; odometry still moves the estimate.
     pub paused: bool,
     /// `/tf_static` and `/tf`: the pose of a detection's frame in `base_frame`.
@@ -129,6 +134,8 @@ impl Core {
             warnings: Vec::new(),
             events,
             associations: Vec::new(),
+            updates: Vec::new(),
+            inspecting: false,
             paused: false,
             tf: TfBuffer::default(),
         })
@@ -141,6 +148,7 @@ impl Core {
         core.counters = self.counters.clone();
         core.rejected_by_filter = self.rejected_by_filter.clone();
         core.tf = self.tf.clone();
+        core.set_inspection(self.inspecting);
         Ok(core)
     }
 
@@ -153,12 +161,14 @@ impl Core {
         let landmarks = self.filter.landmark_count();
         let pending = self.queue.pending();
         self.filter = filter;
+        self.filter.set_inspection(self.inspecting);
         self.queue = InputQueue::new(queue_config(&self.settings));
         self.path = PathBuffer::new(self.settings.node.path_max_length);
         self.nis_test = None;
         self.scan_at_ns = None;
         self.pose_pending_since_s = None;
         self.associations.clear();
+        self.updates.clear();
         self.pose_dirty = true;
         self.path_dirty = true;
         self.markers_dirty = true;
@@ -224,6 +234,23 @@ impl Core {
     /// `slam/associations` of the scans applied since the last call, in order.
     pub fn take_associations(&mut self) -> Vec<Associations> {
         std::mem::take(&mut self.associations)
+    }
+
+    /// Turns the filter's per-update inspection (`slam/update`) on or off; off, the update
+    /// path records nothing.
+    pub fn set_inspection(&mut self, on: bool) {
+        if on != self.inspecting {
+            self.inspecting = on;
+            self.filter.set_inspection(on);
+            if !on {
+                self.updates.clear();
+            }
+        }
+    }
+
+    /// `slam/update` of the scans applied since the last call, in order.
+    pub fn take_updates(&mut self) -> Vec<UpdateDetails> {
+        std::mem::take(&mut self.updates)
     }
 
     /// Warnings produced since the last call.
@@ -464,6 +491,18 @@ impl Core {
                                 Time::from_nanos(batch.stamp_ns),
                                 &self.settings.node.map_frame,
                             ));
+                            if let Some(ins) = self.filter.take_inspection() {
+                                let estimator = crate::config::Estimator {
+                                    jacobians: self.settings.filter.jacobians,
+                                    update_iterations: self.settings.filter.update_iterations,
+                                };
+                                self.updates.push(convert::update_details_msg(
+                                    &ins,
+                                    &estimator.label(),
+                                    Time::from_nanos(batch.stamp_ns),
+                                    &self.settings.node.map_frame,
+                                ));
+                            }
                             self.pose_dirty = true;
                             self.scan_at_ns = Some(self.estimate_stamp(Time::ZERO).to_nanos());
                             self.markers_dirty = true;

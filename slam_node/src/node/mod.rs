@@ -32,6 +32,7 @@
 //! | `slam/state` | `ekf_slam_msgs/msg/SlamState` | out, ≤ `map_publish_rate_hz` | reliable, transient local, keep last 1 |
 //! | `/tf` | `tf2_msgs/msg/TFMessage` (`map → odom`) | out, with every pose once odometry is known | reliable, volatile, keep last 100 |
 //! | `slam/associations` | `ekf_slam_msgs/msg/Associations` | out, one per applied detections message: each detection's outcome and landmark | reliable, volatile, keep last 1000 |
+//! | `slam/update` | `ekf_slam_msgs/msg/UpdateDetails` | out, one per applied detections message, only while subscribed (the filter records its inspection only then): per detection the prediction, innovation, `S`, `R`, NIS, `H` blocks and gain rows, or the placement Jacobians and created covariances, with the prior over the touched rows | reliable, volatile, keep last 1000 |
 //! | `/diagnostics` | `diagnostic_msgs/msg/DiagnosticArray`: statuses `<node>: inputs`, `drops`, `filter` ([`diagnostics::status`]) | out, every `1 / diagnostics_rate_hz` s (1 Hz; 0 = off), stamped with the node's clock | reliable, volatile, keep last 1 (as diagnostic_updater) |
 //!
 //! Every output but `/diagnostics` is stamped with the time the estimate refers to: the
@@ -134,6 +135,8 @@ pub mod topics {
     pub const TF_STATIC: &str = "/tf_static";
     /// Data association of every applied scan out.
     pub const ASSOCIATIONS: &str = "slam/associations";
+    /// What every applied scan update computed, out while subscribed.
+    pub const UPDATE: &str = "slam/update";
     /// The node's health out (absolute, like every node's).
     pub const DIAGNOSTICS: &str = "/diagnostics";
 }

@@ -127,6 +127,8 @@ pub struct SlamNodeTopics {
     pub tf: String,
     /// Associations out.
     pub associations: String,
+    /// Per-update inspection out.
+    pub update: String,
     /// Diagnostics out (empty when `diagnostics_rate_hz` is 0).
     pub diagnostics: String,
 }

@@ -10,7 +10,7 @@ use serde::Serialize;
 use serde_yaml_ng::Value;
 
 use msgs::diagnostic_msgs::DiagnosticArray;
-use msgs::ekf_slam_msgs::{Associations, SlamState};
+use msgs::ekf_slam_msgs::{Associations, SlamState, UpdateDetails};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
@@ -193,6 +193,12 @@ pub async fn run_slam_node(
         topics::ASSOCIATIONS,
         &associations_qos,
     )?;
+    let (update, update_topic) = pubsub::create_publisher::<UpdateDetails>(
+        &mut node,
+        args,
+        topics::UPDATE,
+        &associations_qos,
+    )?;
     let services = Services::create(&mut node, args)?;
     let managed = if n.managed {
         Some(ManagedServices::create(&mut node, args)?)
@@ -229,6 +235,7 @@ pub async fn run_slam_node(
         state: state_topic,
         tf: tf_topic,
         associations: associations_topic,
+        update: update_topic,
         diagnostics: diagnostics_topic,
     };
 
@@ -252,6 +259,7 @@ pub async fn run_slam_node(
         (&topics.path, &path_qos),
         (&topics.tf, &tf_qos),
         (&topics.associations, &associations_qos),
+        (&topics.update, &associations_qos),
     ] {
         qos_watch.publication(topic, q, volatile_hint);
     }
@@ -317,6 +325,7 @@ pub async fn run_slam_node(
             state,
             tf,
             associations,
+            update,
             diagnostics,
         },
         rosout,

@@ -8,7 +8,7 @@ use tokio::sync::watch;
 
 use msgs::builtin_interfaces::Time;
 use msgs::diagnostic_msgs::DiagnosticArray;
-use msgs::ekf_slam_msgs::{Associations, SlamState};
+use msgs::ekf_slam_msgs::{Associations, SlamState, UpdateDetails};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::nav_msgs::Path;
 use msgs::tf2_msgs::TFMessage;
@@ -29,6 +29,7 @@ pub(super) struct Outputs {
     pub(super) landmarks: Publisher<MarkerArray>,
     pub(super) state: Publisher<SlamState>,
     pub(super) associations: Publisher<Associations>,
+    pub(super) update: Publisher<UpdateDetails>,
     pub(super) tf: Publisher<TFMessage>,
     /// `None` when `diagnostics_rate_hz` is 0.
     pub(super) diagnostics: Option<Publisher<DiagnosticArray>>,
@@ -307,6 +308,18 @@ impl Shell<'_> {
                 }
             }
         }
+        let updates = self.core.take_updates();
+        if self.active && !updates.is_empty() {
+            for u in updates {
+                if let Err(e) = self.out.update.publish(u) {
+                    self.publish_failed(topics::UPDATE, e);
+                }
+            }
+        }
+        // The filter inspects the next updates only while somebody listens, so that the
+        // update path costs nothing otherwise; a new reader gets the scans from the next one.
+        let inspect = self.active && self.wanted(&self.topics.update);
+        self.core.set_inspection(inspect);
         self.publish(false);
         self.report_progress();
     }

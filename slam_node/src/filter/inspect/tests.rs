@@ -136,6 +136,22 @@ fn gain_innovation_and_s_agree_with_a_recomputation_from_the_prior() {
         (nu.transpose() * s.try_inverse().unwrap() * &nu)[(0, 0)],
         "batch NIS",
     );
+    // The recorded prior: robot, then the fused landmarks, exactly the filter's.
+    let mut rows = vec![0, 1, 2];
+    for d in &fused {
+        rows.extend([d.state_index, d.state_index + 1]);
+        for a in 0..2 {
+            assert_eq!(d.r[(a, a)], r[(a, a)], "R");
+        }
+        assert_eq!(d.r[(0, 1)], 0.0);
+    }
+    assert_eq!(ins.prior_rows, rows);
+    for (a, &i) in rows.iter().enumerate() {
+        assert_eq!(ins.prior_mean[a], prior.mean()[i]);
+        for (b, &j) in rows.iter().enumerate() {
+            assert_eq!(ins.prior_covariance[(a, b)], p[(i, j)]);
+        }
+    }
 }
 
 #[test]
@@ -168,6 +184,8 @@ fn a_new_landmark_records_its_jacobians_and_created_covariance() {
     let noise = f.config().observation_noise_std;
     let r = nalgebra::Matrix2::new(noise.range_m.powi(2), 0.0, 0.0, noise.bearing_rad.powi(2));
     let prr = f.pose_covariance();
+    assert_eq!(n.robot_covariance, prr);
+    assert_eq!(n.r, r);
     let expected =
         n.g_robot * prr * n.g_robot.transpose() + n.g_measurement * r * n.g_measurement.transpose();
     assert!((expected - n.covariance).abs().max() <= 1e-12);

@@ -8,10 +8,11 @@
 //! * Out: [`pose_msg`] (`PoseWithCovarianceStamped`), [`PathBuffer`] (`nav_msgs/Path`),
 //!   [`landmark_markers`] (`MarkerArray`), [`slam_state`] (`ekf_slam_msgs/SlamState`),
 //!   [`map_to_odom`] / [`tf_message`] (`/tf`), [`associations_msg`]
-//!   (`ekf_slam_msgs/Associations`).
+//!   (`ekf_slam_msgs/Associations`), [`update_details_msg`] (`ekf_slam_msgs/UpdateDetails`,
+//!   from the filter's inspection).
 //!
 //! One module per direction and message family: `detections`, `odometry` (in), `pose`
-//! (pose, path, TF), `markers`, `state` (joint state, associations).
+//! (pose, path, TF), `markers`, `state` (joint state, associations), `update_details`.
 //!
 //! ## Pose covariance (6×6, row-major, x y z rotX rotY rotZ)
 //!
@@ -29,6 +30,7 @@ mod markers;
 mod odometry;
 mod pose;
 mod state;
+mod update_details;
 
 use msgs::builtin_interfaces::Time;
 use msgs::geometry_msgs::Pose;
@@ -48,6 +50,7 @@ pub use pose::{
     tf_message, PathBuffer, PLANAR_VARIANCE,
 };
 pub use state::{associations_msg, slam_state};
+pub use update_details::update_details_msg;
 
 /// A ROS time as integer nanoseconds.
 pub fn stamp_ns(t: &Time) -> i64 {
