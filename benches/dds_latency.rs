@@ -9,8 +9,14 @@
 //! ```text
 //! cargo bench --bench dds_latency --no-run
 //! unshare -n bash -c 'ip link set lo up; cargo bench --bench dds_latency -- \
-//!     [--samples 2000] [--landmarks 20] [--seconds 5] [--window 20] [--domain 178] [--json]'
+//!     [--samples 2000] [--landmarks 20] [--seconds 5] [--window 20] [--domain 178] \
+//!     [--inspect] [--json]'
 //! ```
+//!
+//! With `--inspect` the driver also subscribes to `slam/update` (the per-update inspection,
+//! which the node computes and publishes only while someone subscribes) and counts what it
+//! receives; run with and without it to see what inspection costs and that it costs
+//! nothing otherwise.
 //!
 //! * **Latency**: one detection in flight at a time. For sample `i` the driver publishes the
 //!   odometry at `t_i`, then the detections at `t_i` (`--landmarks` known-ID detections),
@@ -29,7 +35,9 @@
 
 use std::time::{Duration, Instant};
 
+use futures::StreamExt as _;
 use msgs::builtin_interfaces::Time;
+use msgs::ekf_slam_msgs::UpdateDetails;
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
 use msgs::nav_msgs::Odometry;
@@ -49,6 +57,7 @@ struct Options {
     seconds: f64,
     window: u64,
     domain: u16,
+    inspect: bool,
     json: bool,
 }
 
@@ -59,6 +68,7 @@ fn parse_options() -> Result<Options, String> {
         seconds: 5.0,
         window: 20,
         domain: 178,
+        inspect: false,
         json: false,
     };
     let mut args = std::env::args().skip(1);
@@ -92,6 +102,7 @@ fn parse_options() -> Result<Options, String> {
                     .map_err(|e| format!("--domain: {e}"))?
             }
             "--json" => o.json = true,
+            "--inspect" => o.inspect = true,
             other => return Err(format!("unknown argument `{other}`")),
         }
     }
@@ -233,6 +244,25 @@ async fn main() {
         &depth,
     )
     .unwrap();
+    let inspected = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let inspector = if o.inspect {
+        let (update, t_update) =
+            pubsub::create_subscription::<UpdateDetails>(&mut node, &args, "slam/update", &depth)
+                .unwrap();
+        wait_publisher(&node, &update, &t_update).await;
+        let count = inspected.clone();
+        Some(tokio::spawn(async move {
+            let stream = update.async_stream();
+            futures::pin_mut!(stream);
+            while let Some(m) = stream.next().await {
+                if m.is_ok() {
+                    count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                }
+            }
+        }))
+    } else {
+        None
+    };
     wait_subscriber(&node, &odom, &t_odom).await;
     wait_subscriber(&node, &det, &t_det).await;
     wait_publisher(&node, &pose, &t_pose).await;
@@ -311,6 +341,12 @@ async fn main() {
         let applied = end.detection_messages_applied - start_counters.detection_messages_applied;
         (latencies, (sent, applied, elapsed), end)
     };
+    // Everything applied was inspected (and sent) by now, up to what is still in flight.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let inspected = inspected.load(std::sync::atomic::Ordering::Relaxed);
+    if let Some(t) = inspector {
+        t.abort();
+    }
     let _ = slam.stop.send(());
     let summary_node: SlamNodeSummary = slam.task.await.unwrap().expect("slam node");
     drop((d.odom, d.det, d.pose));
@@ -326,7 +362,7 @@ async fn main() {
     let dropped = summary.dropped_total();
     if o.json {
         println!(
-            "{{\"machine\":{:?},\"landmarks\":{},\"latency_ms\":{{\"samples\":{},\"median\":{},\"p90\":{},\"p99\":{},\"max\":{}}},\"throughput\":{{\"seconds\":{elapsed},\"window\":{},\"messages_sent\":{sent},\"messages_applied\":{applied},\"messages_per_s\":{msgs_per_s},\"detections_per_s\":{dets_per_s},\"dropped\":{dropped}}}}}",
+            "{{\"machine\":{:?},\"landmarks\":{},\"latency_ms\":{{\"samples\":{},\"median\":{},\"p90\":{},\"p99\":{},\"max\":{}}},\"throughput\":{{\"seconds\":{elapsed},\"window\":{},\"messages_sent\":{sent},\"messages_applied\":{applied},\"messages_per_s\":{msgs_per_s},\"detections_per_s\":{dets_per_s},\"dropped\":{dropped}}},\"inspect\":{},\"updates_received\":{inspected}}}",
             machine,
             o.landmarks,
             sorted.len(),
@@ -335,6 +371,7 @@ async fn main() {
             percentile(&sorted, 99.0),
             sorted[sorted.len() - 1],
             o.window,
+            o.inspect,
         );
     } else {
         println!("DDS benchmark of slam_node over loopback ({machine})");
@@ -355,6 +392,11 @@ async fn main() {
              {msgs_per_s:.0} messages/s = {dets_per_s:.0} detections/s; dropped {dropped}",
             o.window, elapsed
         );
+        if o.inspect {
+            println!("inspection on: {inspected} slam/update messages received");
+        } else {
+            println!("inspection off: nobody subscribes to slam/update");
+        }
         println!(
             "slam node: {}, {} landmarks",
             summary_node.counters.summary_line(),
