@@ -23,6 +23,7 @@ pub mod geometry_msgs;
 pub mod lifecycle_msgs;
 pub mod mrpt_msgs;
 pub mod nav_msgs;
+pub mod rcl_interfaces;
 pub mod rosgraph_msgs;
 pub mod sensor_msgs;
 pub mod std_msgs;

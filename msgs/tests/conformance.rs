@@ -29,6 +29,15 @@ use msgs::{
     },
     mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation},
     nav_msgs::{Odometry, Path},
+    rcl_interfaces::{
+        parameter_type as PT, DescribeParametersRequest, DescribeParametersResponse,
+        FloatingPointRange, GetParameterTypesRequest, GetParameterTypesResponse,
+        GetParametersRequest, GetParametersResponse, IntegerRange, ListParametersRequest,
+        ListParametersResponse, ListParametersResult, Parameter, ParameterDescriptor,
+        ParameterEvent, ParameterValue, SetParametersAtomicallyRequest,
+        SetParametersAtomicallyResponse, SetParametersRequest, SetParametersResponse,
+        SetParametersResult,
+    },
     rosgraph_msgs::Clock,
     sensor_msgs::CompressedImage,
     std_msgs::{ColorRGBA, Header},
@@ -239,6 +248,49 @@ fn read_vector(case: &str) -> Vector {
     }
 }
 
+fn strings(s: &[&str]) -> Vec<String> {
+    s.iter().map(|s| s.to_string()).collect()
+}
+fn double_value(d: f64) -> ParameterValue {
+    ParameterValue {
+        r#type: PT::DOUBLE,
+        double_value: d,
+        ..Default::default()
+    }
+}
+fn parameter(name: &str, value: ParameterValue) -> Parameter {
+    Parameter {
+        name: name.into(),
+        value,
+    }
+}
+fn parameter_event() -> ParameterEvent {
+    ParameterEvent {
+        stamp: time(1030),
+        node: "/ns/slam_node".into(),
+        new_parameters: vec![parameter(
+            "a",
+            ParameterValue {
+                r#type: PT::BOOL,
+                bool_value: true,
+                ..Default::default()
+            },
+        )],
+        changed_parameters: vec![
+            parameter("mahalanobis_threshold", double_value(f(1031))),
+            parameter(
+                "input_reliability",
+                ParameterValue {
+                    r#type: PT::STRING,
+                    string_value: "reliable".into(),
+                    ..Default::default()
+                },
+            ),
+        ],
+        deleted_parameters: vec![],
+    }
+}
+
 fn check<T>(case: &str, value: &T)
 where
     T: RosMessage + Serialize + DeserializeOwned + PartialEq + Debug,
@@ -246,11 +298,14 @@ where
     let v = read_vector(case);
     assert_eq!(T::ros_type_name(), v.ros_type, "{case}: type name");
     let ours = to_cdr(value).expect("serialize");
-    // rclpy pads some payloads to a multiple of 4 with unwritten bytes; ros2-client does not
-    // (the RTPS submessage is padded anyway). Only such a tail may be missing from ours.
+    // rclpy pads some payloads with unwritten bytes at the end; ros2-client does not (the
+    // RTPS submessage is padded anyway). A multiple of 4 is one reason; the other is
+    // Fast-CDR's size estimate, which reserves 4 bytes of alignment for each empty sequence
+    // of 8-byte elements (rcl_interfaces' ParameterValue has two) and hands back the whole
+    // estimate. Only such a tail, never written, may be missing from ours.
     let mut expected = v.bytes.clone();
     let tail = ours.len()..expected.len();
-    if tail.len() <= 3 && tail.clone().all(|k| v.uninitialized.contains(&k)) {
+    if tail.clone().all(|k| v.uninitialized.contains(&k)) {
         expected.truncate(ours.len());
     }
     if let Some(k) = (0..ours.len().max(expected.len())).find(|&k| ours.get(k) != expected.get(k)) {
@@ -262,7 +317,7 @@ where
             &expected[k.saturating_sub(8)..(k + 8).min(expected.len())],
         );
     }
-    let back: T = from_cdr(&v.bytes).expect("deserialize");
+    let back: T = from_cdr(&expected).expect("deserialize");
     assert_eq!(&back, value, "{case}: deserialized value");
 }
 
@@ -439,6 +494,114 @@ cases! {
     };
     lifecycle_msgs__GetAvailableTransitions_Response__empty =>
         GetAvailableTransitionsResponse::default();
+    rcl_interfaces__ParameterValue => ParameterValue {
+        r#type: PT::DOUBLE,
+        bool_value: true,
+        integer_value: -(1i64 << 40) + i64::from(n(1000)),
+        double_value: f(1001),
+        string_value: "σ ①".into(),
+        byte_array_value: b(1002, 3),
+        bool_array_value: vec![true, false, true],
+        integer_array_value: vec![i64::from(n(1003)), 1i64 << 62],
+        double_array_value: vec![f(1004), f(1005)],
+        string_array_value: strings(&["a", "", "bc"]),
+    };
+    rcl_interfaces__ParameterValue__default => ParameterValue::default();
+    rcl_interfaces__Parameter => parameter("motion_noise_std.v_mps", double_value(f(1010)));
+    rcl_interfaces__ParameterDescriptor => ParameterDescriptor {
+        name: "mahalanobis_threshold".into(),
+        r#type: PT::DOUBLE,
+        description: "gate (> 0); can change at run time".into(),
+        floating_point_range: vec![FloatingPointRange {
+            from_value: f(1020),
+            to_value: 1.7e308,
+            step: 0.0,
+        }],
+        ..Default::default()
+    };
+    rcl_interfaces__ParameterDescriptor__integer => ParameterDescriptor {
+        name: "odom_qos_depth".into(),
+        r#type: PT::INTEGER,
+        description: "depth".into(),
+        additional_constraints: "≥ 1".into(),
+        read_only: true,
+        dynamic_typing: true,
+        integer_range: vec![IntegerRange {
+            from_value: 1,
+            to_value: i64::MAX,
+            step: u64::MAX,
+        }],
+        ..Default::default()
+    };
+    rcl_interfaces__ParameterEvent => parameter_event();
+    rcl_interfaces__SetParametersResult => SetParametersResult {
+        successful: false,
+        reason: "`input_reliability` is read-only at run time".into(),
+    };
+    rcl_interfaces__ListParametersResult => ListParametersResult {
+        names: strings(&["a", "b.c"]),
+        prefixes: strings(&["b"]),
+    };
+    rcl_interfaces__ListParameters_Request => ListParametersRequest {
+        prefixes: strings(&["motion_noise_std"]),
+        depth: 0,
+    };
+    rcl_interfaces__ListParameters_Response => ListParametersResponse {
+        result: ListParametersResult {
+            names: strings(&["use_sim_time", "b.c", "b.d.e"]),
+            prefixes: strings(&["b", "b.d"]),
+        },
+    };
+    rcl_interfaces__GetParameters_Request => GetParametersRequest {
+        names: strings(&["mahalanobis_threshold", "no_such"]),
+    };
+    rcl_interfaces__GetParameters_Response => GetParametersResponse {
+        values: vec![
+            ParameterValue {
+                r#type: PT::INTEGER,
+                integer_value: i64::from(n(1040)),
+                ..Default::default()
+            },
+            ParameterValue::default(),
+        ],
+    };
+    rcl_interfaces__GetParameterTypes_Request => GetParameterTypesRequest {
+        names: strings(&["x"]),
+    };
+    rcl_interfaces__GetParameterTypes_Response => GetParameterTypesResponse {
+        types: vec![PT::DOUBLE, PT::NOT_SET, PT::STRING_ARRAY],
+    };
+    rcl_interfaces__DescribeParameters_Request => DescribeParametersRequest {
+        names: strings(&["odom_qos_depth", "no_such"]),
+    };
+    rcl_interfaces__DescribeParameters_Response => DescribeParametersResponse {
+        descriptors: vec![ParameterDescriptor {
+            name: "no_such".into(),
+            ..Default::default()
+        }],
+    };
+    rcl_interfaces__SetParameters_Request => SetParametersRequest {
+        parameters: vec![parameter("map_publish_rate_hz", double_value(f(1050)))],
+    };
+    rcl_interfaces__SetParameters_Response => SetParametersResponse {
+        results: vec![
+            SetParametersResult {
+                successful: true,
+                reason: String::new(),
+            },
+            SetParametersResult {
+                successful: false,
+                reason: "no".into(),
+            },
+        ],
+    };
+    rcl_interfaces__SetParametersAtomically_Request => SetParametersAtomicallyRequest::default();
+    rcl_interfaces__SetParametersAtomically_Response => SetParametersAtomicallyResponse {
+        result: SetParametersResult {
+            successful: true,
+            reason: String::new(),
+        },
+    };
     diagnostic_msgs__KeyValue => key_value(700);
     diagnostic_msgs__DiagnosticStatus => diagnostic_status(710, DiagnosticStatus::WARN, 3);
     diagnostic_msgs__DiagnosticStatus__default => DiagnosticStatus::default();
@@ -496,4 +659,39 @@ fn slam_state_layout_by_hand() {
     expected.extend(0.5f64.to_le_bytes()); // float64, already 8-aligned    32..40
     assert_eq!(to_cdr(&s).unwrap(), expected);
     assert_eq!(from_cdr::<SlamState>(&expected).unwrap(), s);
+}
+
+/// ros2-client publishes `/parameter_events` itself (`Node::set_parameter`), with its own
+/// copy of the type: it must put the same bytes on the wire as rclpy.
+#[test]
+fn ros2_client_parameter_event_is_byte_exact() {
+    use ros2_client::parameters::raw;
+    let ours = parameter_event();
+    let raw_of = |p: &Parameter| raw::Parameter {
+        name: p.name.clone(),
+        value: raw::ParameterValue {
+            ptype: p.value.r#type,
+            boolean_value: p.value.bool_value,
+            int_value: p.value.integer_value,
+            double_value: p.value.double_value,
+            string_value: p.value.string_value.clone(),
+            byte_array: p.value.byte_array_value.clone(),
+            bool_array: p.value.bool_array_value.clone(),
+            int_array: p.value.integer_array_value.clone(),
+            double_array: p.value.double_array_value.clone(),
+            string_array: p.value.string_array_value.clone(),
+        },
+    };
+    let stamp = ros2_client::builtin_interfaces::Time::new(ours.stamp.sec, ours.stamp.nanosec);
+    let theirs = raw::ParameterEvent {
+        stamp,
+        node: ours.node.clone(),
+        new_parameters: ours.new_parameters.iter().map(raw_of).collect(),
+        changed_parameters: ours.changed_parameters.iter().map(raw_of).collect(),
+        deleted_parameters: ours.deleted_parameters.iter().map(raw_of).collect(),
+    };
+    let theirs = to_cdr(&theirs).expect("serialize");
+    assert_eq!(theirs, to_cdr(&ours).expect("serialize"));
+    let v = read_vector("rcl_interfaces__ParameterEvent");
+    assert_eq!(theirs[..], v.bytes[..theirs.len()]);
 }

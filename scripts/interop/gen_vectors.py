@@ -70,6 +70,11 @@ def cases():
     from lifecycle_msgs.msg import State, Transition, TransitionDescription, TransitionEvent
     from lifecycle_msgs.srv import (ChangeState, GetAvailableStates, GetAvailableTransitions,
                                     GetState)
+    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ListParametersResult,
+                                    Parameter, ParameterDescriptor, ParameterEvent,
+                                    ParameterType, ParameterValue, SetParametersResult)
+    from rcl_interfaces.srv import (DescribeParameters, GetParameters, GetParameterTypes,
+                                    ListParameters, SetParameters, SetParametersAtomically)
     from geometry_msgs.msg import (Point, Pose, PoseStamped, PoseWithCovariance,
                                    PoseWithCovarianceStamped, Quaternion, Transform,
                                    TransformStamped, Twist, TwistWithCovariance, Vector3)
@@ -266,6 +271,67 @@ def cases():
                                      label="shuttingdown"))]),
         "lifecycle_msgs__GetAvailableTransitions_Response__empty":
             GetAvailableTransitions.Response(available_transitions=[]),
+        "rcl_interfaces__ParameterValue": ParameterValue(
+            type=ParameterType.PARAMETER_DOUBLE, bool_value=True, integer_value=-(2**40) + n(1000),
+            double_value=f(1001), string_value="σ ①", byte_array_value=[bytes([x]) for x in b(1002, 3)],
+            bool_array_value=[True, False, True], integer_array_value=[n(1003), 2**62],
+            double_array_value=[f(1004), f(1005)], string_array_value=["a", "", "bc"]),
+        "rcl_interfaces__ParameterValue__default": ParameterValue(),
+        "rcl_interfaces__Parameter": Parameter(
+            name="motion_noise_std.v_mps",
+            value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=f(1010))),
+        "rcl_interfaces__ParameterDescriptor": ParameterDescriptor(
+            name="mahalanobis_threshold", type=ParameterType.PARAMETER_DOUBLE,
+            description="gate (> 0); can change at run time", additional_constraints="",
+            read_only=False, dynamic_typing=False,
+            floating_point_range=[FloatingPointRange(from_value=f(1020), to_value=1.7e308,
+                                                     step=0.0)]),
+        "rcl_interfaces__ParameterDescriptor__integer": ParameterDescriptor(
+            name="odom_qos_depth", type=ParameterType.PARAMETER_INTEGER, description="depth",
+            additional_constraints="≥ 1", read_only=True, dynamic_typing=True,
+            integer_range=[IntegerRange(from_value=1, to_value=2**63 - 1, step=2**64 - 1)]),
+        "rcl_interfaces__ParameterEvent": ParameterEvent(
+            stamp=time(1030), node="/ns/slam_node",
+            new_parameters=[Parameter(name="a", value=ParameterValue(
+                type=ParameterType.PARAMETER_BOOL, bool_value=True))],
+            changed_parameters=[
+                Parameter(name="mahalanobis_threshold", value=ParameterValue(
+                    type=ParameterType.PARAMETER_DOUBLE, double_value=f(1031))),
+                Parameter(name="input_reliability", value=ParameterValue(
+                    type=ParameterType.PARAMETER_STRING, string_value="reliable"))],
+            deleted_parameters=[]),
+        "rcl_interfaces__SetParametersResult": SetParametersResult(
+            successful=False, reason="`input_reliability` is read-only at run time"),
+        "rcl_interfaces__ListParametersResult": ListParametersResult(
+            names=["a", "b.c"], prefixes=["b"]),
+        "rcl_interfaces__ListParameters_Request": ListParameters.Request(
+            prefixes=["motion_noise_std"], depth=ListParameters.Request.DEPTH_RECURSIVE),
+        "rcl_interfaces__ListParameters_Response": ListParameters.Response(
+            result=ListParametersResult(names=["use_sim_time", "b.c", "b.d.e"],
+                                        prefixes=["b", "b.d"])),
+        "rcl_interfaces__GetParameters_Request": GetParameters.Request(
+            names=["mahalanobis_threshold", "no_such"]),
+        "rcl_interfaces__GetParameters_Response": GetParameters.Response(values=[
+            ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=n(1040)),
+            ParameterValue()]),
+        "rcl_interfaces__GetParameterTypes_Request": GetParameterTypes.Request(names=["x"]),
+        "rcl_interfaces__GetParameterTypes_Response": GetParameterTypes.Response(
+            types=[ParameterType.PARAMETER_DOUBLE, ParameterType.PARAMETER_NOT_SET,
+                   ParameterType.PARAMETER_STRING_ARRAY]),
+        "rcl_interfaces__DescribeParameters_Request": DescribeParameters.Request(
+            names=["odom_qos_depth", "no_such"]),
+        "rcl_interfaces__DescribeParameters_Response": DescribeParameters.Response(
+            descriptors=[ParameterDescriptor(name="no_such")]),
+        "rcl_interfaces__SetParameters_Request": SetParameters.Request(parameters=[
+            Parameter(name="map_publish_rate_hz", value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=f(1050)))]),
+        "rcl_interfaces__SetParameters_Response": SetParameters.Response(results=[
+            SetParametersResult(successful=True, reason=""),
+            SetParametersResult(successful=False, reason="no")]),
+        "rcl_interfaces__SetParametersAtomically_Request": SetParametersAtomically.Request(
+            parameters=[]),
+        "rcl_interfaces__SetParametersAtomically_Response": SetParametersAtomically.Response(
+            result=SetParametersResult(successful=True, reason="")),
         "diagnostic_msgs__KeyValue": key_value(700),
         "diagnostic_msgs__DiagnosticStatus": diagnostic_status(710, DiagnosticStatus.WARN, 3),
         "diagnostic_msgs__DiagnosticStatus__default": DiagnosticStatus(),

@@ -13,15 +13,8 @@ impl Params {
     /// a boolean (ros2-client handles it itself, without the set action).
     ///
     /// Call it before [`Params::take`]-ing `use_sim_time` so that it is declared too.
-    pub fn declare_on(&self, mut options: ros2_client::NodeOptions) -> ros2_client::NodeOptions {
-        for (key, entry) in &self.entries {
-            if let Some(v) = to_parameter_value(&entry.value) {
-                if key == "use_sim_time" && !matches!(v, ros2_client::ParameterValue::Boolean(_)) {
-                    continue;
-                }
-                options = options.declare_parameter(key, v);
-            }
-        }
+    pub fn declare_on(&self, options: ros2_client::NodeOptions) -> ros2_client::NodeOptions {
+        let options = self.declare_values(options);
         let seen = std::sync::Mutex::new(std::collections::HashSet::<String>::new());
         options.parameter_set_action(Box::new(move |name, _value| {
             let mut seen = seen.lock().unwrap_or_else(|p| p.into_inner());
@@ -34,6 +27,24 @@ impl Params {
                 ))
             }
         }))
+    }
+}
+
+impl Params {
+    /// Declares the values that ROS 2 can represent (see [`Params::declare_on`]).
+    pub(super) fn declare_values(
+        &self,
+        mut options: ros2_client::NodeOptions,
+    ) -> ros2_client::NodeOptions {
+        for (key, entry) in &self.entries {
+            if let Some(v) = to_parameter_value(&entry.value) {
+                if key == "use_sim_time" && !matches!(v, ros2_client::ParameterValue::Boolean(_)) {
+                    continue;
+                }
+                options = options.declare_parameter(key, v);
+            }
+        }
+        options
     }
 }
 

@@ -47,6 +47,7 @@
 mod declare;
 mod error;
 mod files;
+pub mod services;
 mod typed;
 
 use std::collections::BTreeMap;

@@ -135,6 +135,11 @@ impl Associator {
         &self.stats
     }
 
+    /// Takes the gates of `config` (a run-time parameter change); the rest stays.
+    pub fn retune(&mut self, config: &FilterConfig) {
+        self.gates = Gates::from_config(config);
+    }
+
     /// The gates in force.
     pub fn gates(&self) -> &Gates {
         &self.gates

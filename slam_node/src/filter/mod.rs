@@ -147,6 +147,17 @@ impl EkfSlam {
         self.nis_window.test()
     }
 
+    /// Takes `config` from the next step on, keeping the estimate: meant for the keys that
+    /// may change while the filter runs (the motion and observation noise, the association
+    /// gates); association takes only its gates, map management keeps the settings it was
+    /// built with.
+    pub fn retune(&mut self, config: &FilterConfig) -> Result<(), FilterError> {
+        config.validate().map_err(FilterError::InvalidConfig)?;
+        self.config = config.clone();
+        self.association.retune(config);
+        Ok(())
+    }
+
     /// The configuration in force.
     pub fn config(&self) -> &FilterConfig {
         &self.config

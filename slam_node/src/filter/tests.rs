@@ -581,3 +581,42 @@ fn set_pose_moves_the_robot_keeps_the_map_and_forgets_the_cross_covariance() {
     assert!(f.set_pose([0.0, 0.0, 0.0], &asym).is_err());
     assert_eq!((f.mean().to_vec(), f.covariance_matrix()), before);
 }
+
+/// A filter retuned to new noise and gates predicts and gates as one built with them, and
+/// keeps its estimate; an invalid configuration is refused and changes nothing.
+#[test]
+fn retune_takes_noise_and_gates_and_keeps_the_estimate() {
+    let old = config(AssociationMode::NearestNeighbour);
+    let mut new = old.clone();
+    new.motion_noise_std.v_mps = 0.4;
+    new.mahalanobis_threshold = 4.0;
+    let step = MotionInput::Velocity {
+        v_mps: 1.0,
+        omega_radps: 0.1,
+        dt_s: 0.5,
+    };
+    let predicted = |f: &mut EkfSlam| {
+        f.predict(&step).unwrap();
+        f.covariance_matrix()
+    };
+    let mut retuned = EkfSlam::new(&old, [1.0, 2.0, 0.3]).unwrap();
+    let mut bad = new.clone();
+    bad.mahalanobis_threshold = -1.0;
+    assert!(retuned.retune(&bad).is_err());
+    assert_eq!(retuned.gates().mahalanobis_threshold, 9.0);
+    retuned.retune(&new).unwrap();
+    let built = predicted(&mut EkfSlam::new(&new, [1.0, 2.0, 0.3]).unwrap());
+    let untouched = predicted(&mut EkfSlam::new(&old, [1.0, 2.0, 0.3]).unwrap());
+    let p = predicted(&mut retuned);
+    assert_eq!(p, built);
+    assert_ne!(p, untouched);
+    assert_eq!(retuned.gates().mahalanobis_threshold, 4.0);
+
+    let before = (retuned.mean().to_vec(), retuned.covariance_matrix());
+    retuned.retune(&old).unwrap();
+    assert_eq!(
+        (retuned.mean().to_vec(), retuned.covariance_matrix()),
+        before
+    );
+    assert_eq!(retuned.gates().mahalanobis_threshold, 9.0);
+}

@@ -144,6 +144,15 @@ impl Core {
         Ok(core)
     }
 
+    /// Takes settings changed at run time (only the keys of `params::runtime::RUNTIME`
+    /// differ): the filter's noise and gates, the fallback sensor noise.
+    pub fn retune(&mut self, settings: SlamNodeSettings) -> Result<(), FilterError> {
+        self.filter.retune(&settings.filter)?;
+        self.check.fallback_noise = settings.filter.observation_noise_std;
+        self.settings = settings;
+        Ok(())
+    }
+
     /// Starts over: an empty map at `initial_pose`, and the next odometry sets the time
     /// origin again (no prediction across the reset). Counters keep counting, and no stamp
     /// already published goes out again. Returns what was cleared.

@@ -297,6 +297,15 @@ pub fn resolve_settings(
         )?;
     }
     params.merge_ros_args(args, node_fqn)?;
+    settings_from_params(params)
+}
+
+/// The settings a complete parameter set describes, checked; and the set, with the
+/// defaults the filter resolved filled in. (The one check of every value: start-up and
+/// run-time changes both go through it.)
+pub fn settings_from_params(
+    mut params: Params,
+) -> Result<(SlamNodeSettings, Params), SettingsError> {
     let all = params.clone();
     let use_sim_time = params.take_as::<bool>("use_sim_time")?.unwrap_or(false);
 
@@ -375,6 +384,8 @@ pub fn settings_warnings(s: &SlamNodeSettings) -> Vec<String> {
     }
     out
 }
+
+pub mod runtime;
 
 #[cfg(test)]
 mod tests;

@@ -16,6 +16,7 @@ use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::{Odometry, Path};
 use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::MarkerArray;
+use ros_runtime::params::services::ParamServices;
 use ros_runtime::qos::compat::QosWatch;
 use ros_runtime::{clock, pubsub, qos, RateLimitedLog, RosClock, Rosout, RuntimeError};
 
@@ -25,6 +26,7 @@ use super::diagnostics::Counters;
 use super::input_queue::OdometrySource;
 use super::lifecycle::{Lifecycle, State, Transition};
 use super::managed::ManagedServices;
+use super::params::runtime::RuntimeParams;
 use super::record::NodeRecorder;
 use super::services::{self, Services};
 use super::shell::{Outputs, Shell, Throttle};
@@ -112,12 +114,13 @@ pub async fn run_slam_node(
     let identity = args.node_identity(&options.default_node_name, &options.default_namespace)?;
     let fqn = identity.fully_qualified_name();
     let (settings, all_params) = params::resolve_settings(args, &fqn, &options.params)?;
+    let all_params = super::params::runtime::floats_as_floats(all_params);
     let warnings = params::settings_warnings(&settings);
     let core = Core::new(settings.clone(), options.events.clone())?;
     let n = &settings.node;
 
     let node_options =
-        all_params.declare_on(NodeOptions::new().enable_rosout(options.enable_rosout));
+        all_params.declare_runtime_on(NodeOptions::new().enable_rosout(options.enable_rosout));
     let mut node = context
         .new_node(identity.to_node_name()?, node_options)
         .map_err(|e| RuntimeError::Node {
@@ -200,6 +203,8 @@ pub async fn run_slam_node(
         None
     };
     let mut lifecycle = Lifecycle::new();
+    let param_services = ParamServices::create(&mut node)?;
+    let mut runtime_params = RuntimeParams::new(all_params, settings.clone());
     // As RViz's "2D Pose Estimate" and Nav2's AMCL have it: relative, reliable.
     let (initialpose_sub, initialpose_topic) =
         pubsub::create_subscription::<PoseWithCovarianceStamped>(
@@ -347,6 +352,7 @@ pub async fn run_slam_node(
         let odom_stream = odom_sub.async_stream();
         let det_stream = det_sub.async_stream();
         let requests = services.requests();
+        let param_requests = param_services.requests();
         let managed_requests = match &managed {
             Some(m) => m.requests().left_stream(),
             None => futures::stream::pending().right_stream(),
@@ -367,6 +373,7 @@ pub async fn run_slam_node(
             odom_stream,
             det_stream,
             requests,
+            param_requests,
             managed_requests,
             initialpose_stream,
             shutdown,
@@ -450,11 +457,7 @@ pub async fn run_slam_node(
                     let Some(m) = &managed else { continue };
                     let now_ns = u64::try_from(shell.clock.now().to_nanos()).unwrap_or(0);
                     let log = m.serve(request, &mut lifecycle, now_ns, |t| {
-                        on_transition(&mut shell, t, || {
-                            params::resolve_settings(args, &fqn, &options.params)
-                                .map(|(s, _)| s)
-                                .map_err(|e| e.to_string())
-                        })
+                        on_transition(&mut shell, t, || Ok(runtime_params.settings().clone()))
                     });
                     for line in log {
                         match line {
@@ -467,6 +470,19 @@ pub async fn run_slam_node(
                         break;
                     }
                     shell.after_input();
+                }
+                Some(request) = param_requests.next() => {
+                    match param_services.serve(request, &node, &mut runtime_params) {
+                        Ok(taken) => {
+                            for (name, value) in taken {
+                                shell.rosout.info(&format!("parameter {name} set to {value:?}"));
+                            }
+                        }
+                        Err(e) => shell.rosout.warn(&e),
+                    }
+                    if let Some(s) = runtime_params.take_changed() {
+                        shell.apply_settings(s);
+                    }
                 }
                 _ = tick.tick() => {
                     let now = shell.now_s();

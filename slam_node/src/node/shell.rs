@@ -213,6 +213,17 @@ impl Shell<'_> {
         }
     }
 
+    /// Takes parameters changed at run time: the throttles and the filter's tunables.
+    pub(super) fn apply_settings(&mut self, settings: super::params::SlamNodeSettings) {
+        let n = &settings.node;
+        self.path_throttle = Throttle::new(n.path_publish_rate_hz);
+        self.map_throttle = Throttle::new(n.map_publish_rate_hz);
+        if let Err(e) = self.core.retune(settings) {
+            self.rosout
+                .warn(&format!("a parameter change could not be applied: {e}"));
+        }
+    }
+
     /// Warns once about each discovered peer whose QoS keeps it from matching.
     pub(super) fn check_qos(&mut self) {
         if self
