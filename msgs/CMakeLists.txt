@@ -11,6 +11,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/EvaluationState.msg"
   "msg/Associations.msg"
   "srv/SetPose.srv"
+  "srv/SaveMap.srv"
+  "srv/LoadMap.srv"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

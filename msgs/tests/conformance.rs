@@ -15,7 +15,10 @@ use std::{fmt::Debug, fs, path::PathBuf};
 use msgs::{
     builtin_interfaces::{Duration, Time},
     diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue},
-    ekf_slam_msgs::{Associations, EvaluationState, SetPoseRequest, SetPoseResponse, SlamState},
+    ekf_slam_msgs::{
+        Associations, EvaluationState, LoadMapRequest, LoadMapResponse, SaveMapRequest,
+        SaveMapResponse, SetPoseRequest, SetPoseResponse, SlamState,
+    },
     from_cdr,
     geometry_msgs::{
         Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
@@ -433,6 +436,18 @@ cases! {
             header: header(800, "map"),
             pose: pose_cov(801),
         },
+    };
+    ekf_slam_msgs__SaveMap_Request => SaveMapRequest {
+        filename: "/tmp/maps/yard ①.yaml".into(),
+    };
+    ekf_slam_msgs__SaveMap_Response => SaveMapResponse {
+        success: true,
+        message: "saved 12 landmarks".into(),
+    };
+    ekf_slam_msgs__LoadMap_Request => LoadMapRequest::default();
+    ekf_slam_msgs__LoadMap_Response => LoadMapResponse {
+        success: false,
+        message: "cannot read x.yaml".into(),
     };
     ekf_slam_msgs__SetPose_Response => SetPoseResponse {
         success: false,

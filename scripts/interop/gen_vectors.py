@@ -66,7 +66,7 @@ def cases():
     from builtin_interfaces.msg import Duration, Time
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from ekf_slam_msgs.msg import Associations, EvaluationState, SlamState
-    from ekf_slam_msgs.srv import SetPose
+    from ekf_slam_msgs.srv import LoadMap, SaveMap, SetPose
     from lifecycle_msgs.msg import State, Transition, TransitionDescription, TransitionEvent
     from lifecycle_msgs.srv import (ChangeState, GetAvailableStates, GetAvailableTransitions,
                                     GetState)
@@ -226,6 +226,12 @@ def cases():
         "ekf_slam_msgs__Associations__default": Associations(),
         "ekf_slam_msgs__SetPose_Request": SetPose.Request(
             pose=PoseWithCovarianceStamped(header=header(800, "map"), pose=pose_cov(801))),
+        "ekf_slam_msgs__SaveMap_Request": SaveMap.Request(filename="/tmp/maps/yard ①.yaml"),
+        "ekf_slam_msgs__SaveMap_Response": SaveMap.Response(success=True,
+                                                            message="saved 12 landmarks"),
+        "ekf_slam_msgs__LoadMap_Request": LoadMap.Request(),
+        "ekf_slam_msgs__LoadMap_Response": LoadMap.Response(success=False,
+                                                            message="cannot read x.yaml"),
         "ekf_slam_msgs__SetPose_Response": SetPose.Response(
             success=False, message="pose in frame `odom`, expected `map`"),
         "std_srvs__Trigger_Request": Trigger.Request(),

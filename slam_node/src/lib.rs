@@ -18,6 +18,7 @@ pub mod config;
 pub mod covariance;
 pub mod filter;
 pub mod initialization;
+pub mod map_file;
 pub mod map_management;
 mod measurement;
 pub mod motion_model;

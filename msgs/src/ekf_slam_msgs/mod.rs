@@ -5,10 +5,14 @@
 
 mod associations;
 mod evaluation_state;
+mod map_services;
 mod set_pose;
 mod slam_state;
 
 pub use associations::Associations;
 pub use evaluation_state::EvaluationState;
+pub use map_services::{
+    LoadMap, LoadMapRequest, LoadMapResponse, SaveMap, SaveMapRequest, SaveMapResponse,
+};
 pub use set_pose::{SetPose, SetPoseRequest, SetPoseResponse};
 pub use slam_state::{SlamState, SlamStateError};

@@ -2,10 +2,74 @@
 //! tentative-landmark bookkeeping of [`crate::map_management`] applied after each scan.
 
 use super::{EkfSlam, LandmarkView, ObservationOutcome};
+use nalgebra::{DMatrix, Vector2};
+
+use super::FilterError;
+use crate::map_file::MapFile;
 use crate::map_management::{MapEvents, MapManager, Sighting};
-use crate::state::Slot;
+use crate::state::{FeatureKind, Slot};
 
 impl EkfSlam {
+    /// The point landmarks as a map file in `frame`: their IDs and means in state order and
+    /// their joint covariance block, with the robot pose for information. (Bearing-only
+    /// hypotheses not yet landmarks are left out.)
+    pub fn map_file(&self, frame: &str) -> MapFile {
+        let idx = self.point_state_indices();
+        let lm = &idx[3..];
+        let block = self.cov.gather_block(lm);
+        let ids = self
+            .slots
+            .iter()
+            .filter(|s| s.kind.is_point())
+            .map(|s| s.id)
+            .collect();
+        let mean = lm.iter().map(|&i| self.mean[i]).collect();
+        // Row-major: nalgebra stores by column, and the block is symmetric anyway, but
+        // the file's order is spelled out.
+        let cov = (0..lm.len())
+            .flat_map(|i| (0..lm.len()).map(move |j| (i, j)))
+            .map(|(i, j)| block[(i, j)])
+            .collect();
+        MapFile::new(frame, Some(self.pose()), ids, mean, cov)
+    }
+
+    /// Replaces the map with `map` (checked first; the filter is unchanged on error),
+    /// keeping the robot's pose and its covariance: the robot–landmark cross-covariances
+    /// become zero (what the robot knew of the old map says nothing about this one).
+    /// Every loaded landmark is confirmed; new ones are numbered after the largest ID.
+    /// Returns the number of landmarks loaded.
+    pub fn load_map(&mut self, map: &MapFile) -> Result<usize, FilterError> {
+        map.validate().map_err(FilterError::InvalidInput)?;
+        let mut f = EkfSlam::new(&self.config, self.pose())?;
+        f.cov.reset_robot(&self.pose_covariance());
+        f.prior_position = self.prior_position;
+        let n2 = 2 * map.len();
+        f.cov.push(
+            &DMatrix::zeros(n2, 3),
+            &DMatrix::from_fn(n2, n2, |i, j| map.covariance(i, j)),
+        );
+        for (k, &id) in map.landmark_ids.iter().enumerate() {
+            let offset = f.mean.len();
+            f.mean
+                .extend_from_slice(&map.landmark_mean[2 * k..2 * k + 2]);
+            f.first_estimates.insert(
+                id,
+                Vector2::new(map.landmark_mean[2 * k], map.landmark_mean[2 * k + 1]),
+            );
+            f.by_id.insert(id, f.slots.len());
+            f.slots.push(Slot {
+                id,
+                offset,
+                observations: 1,
+                kind: FeatureKind::Point,
+            });
+        }
+        f.next_id = map.landmark_ids.iter().max().map_or(0, |m| m + 1);
+        f.inspector = self.inspector.take();
+        *self = f;
+        Ok(map.len())
+    }
+
     /// Removes a landmark and its rows/columns of `P` (O(n²) moves, no refactorisation).
     /// Returns whether it existed. Marginalising a Gaussian is exactly dropping its rows
     /// and columns, so the remaining belief is unchanged.

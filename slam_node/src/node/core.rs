@@ -179,6 +179,39 @@ impl Core {
         ))
     }
 
+    /// Writes the map to `filename` (`~/save_map`; the format of [`crate::map_file`]).
+    pub fn save_map(&self, filename: &str) -> Result<String, String> {
+        if filename.is_empty() {
+            return Err("no filename given".into());
+        }
+        let map = self.filter.map_file(&self.settings.node.map_frame);
+        map.write(std::path::Path::new(filename))?;
+        Ok(format!("saved {} landmarks to {filename}", map.len()))
+    }
+
+    /// Replaces the map with the one in `filename` (`~/load_map`), keeping the robot's pose;
+    /// refused (map unchanged) when the file cannot be read, is not a valid map, or is in
+    /// another frame than `map_frame`.
+    pub fn load_map(&mut self, filename: &str) -> Result<String, String> {
+        let map = crate::map_file::MapFile::read(std::path::Path::new(filename))?;
+        let frame = &self.settings.node.map_frame;
+        if &map.frame != frame {
+            return Err(format!(
+                "{filename}: the map is in frame `{}`, this node's map_frame is `{frame}`",
+                map.frame
+            ));
+        }
+        let n = self
+            .filter
+            .load_map(&map)
+            .map_err(|e| format!("{filename}: {e}"))?;
+        self.associations.clear();
+        self.pose_dirty = true;
+        self.markers_dirty = true;
+        self.state_dirty = true;
+        Ok(format!("loaded {n} landmarks from {filename}"))
+    }
+
     /// Puts the robot at the pose of `msg` (`/initialpose`, `~/set_pose`), keeping the map;
     /// refused (state unchanged) when it is not in `map_frame`, not finite, or its
     /// covariance is not symmetric PSD.

@@ -6,6 +6,8 @@
 //! | `~/pause` | `std_srvs/srv/Trigger` | ignore detections (counted); odometry keeps the pose estimate going |
 //! | `~/resume` | `std_srvs/srv/Trigger` | apply detections again |
 //! | `~/set_pose` | `ekf_slam_msgs/srv/SetPose` | put the robot at a pose in `map_frame`, keeping the map (as `/initialpose` does) |
+//! | `~/save_map` | `ekf_slam_msgs/srv/SaveMap` | write the map to a file ([`crate::map_file`]) |
+//! | `~/load_map` | `ekf_slam_msgs/srv/LoadMap` | replace the map with a file's, keeping the robot's pose |
 //!
 //! A request that cannot be carried out (pausing twice, a pose in another frame) gets
 //! `success: false` and the reason; the node keeps running either way.
@@ -15,7 +17,10 @@ use std::pin::Pin;
 use futures::{Stream, StreamExt};
 use ros2_client::{Node, ReadResult, RmwRequestId};
 
-use msgs::ekf_slam_msgs::{SetPose, SetPoseRequest, SetPoseResponse};
+use msgs::ekf_slam_msgs::{
+    LoadMap, LoadMapRequest, LoadMapResponse, SaveMap, SaveMapRequest, SaveMapResponse, SetPose,
+    SetPoseRequest, SetPoseResponse,
+};
 use msgs::std_srvs::{Trigger, TriggerRequest, TriggerResponse};
 use ros_runtime::pubsub::{self, ServerOf};
 use ros_runtime::{RosArgs, Rosout, RuntimeError};
@@ -64,6 +69,8 @@ impl TriggerService {
 pub(super) enum Request {
     Trigger(TriggerService, ReadResult<(RmwRequestId, TriggerRequest)>),
     SetPose(Box<ReadResult<(RmwRequestId, SetPoseRequest)>>),
+    SaveMap(ReadResult<(RmwRequestId, SaveMapRequest)>),
+    LoadMap(ReadResult<(RmwRequestId, LoadMapRequest)>),
 }
 
 type RequestStream<'a> = Pin<Box<dyn Stream<Item = Request> + Send + 'a>>;
@@ -73,6 +80,8 @@ pub(super) struct Services {
     /// In [`TriggerService::ALL`] order.
     triggers: Vec<(ServerOf<Trigger>, String)>,
     set_pose: (ServerOf<SetPose>, String),
+    save_map: (ServerOf<SaveMap>, String),
+    load_map: (ServerOf<LoadMap>, String),
 }
 
 impl Services {
@@ -83,7 +92,14 @@ impl Services {
             .map(|s| pubsub::create_server::<Trigger>(node, args, s.name()))
             .collect::<Result<Vec<_>, _>>()?;
         let set_pose = pubsub::create_server::<SetPose>(node, args, "~/set_pose")?;
-        Ok(Services { triggers, set_pose })
+        let save_map = pubsub::create_server::<SaveMap>(node, args, "~/save_map")?;
+        let load_map = pubsub::create_server::<LoadMap>(node, args, "~/load_map")?;
+        Ok(Services {
+            triggers,
+            set_pose,
+            save_map,
+            load_map,
+        })
     }
 
     /// Every request to any of the services, as one stream.
@@ -104,6 +120,18 @@ impl Services {
                 .0
                 .receive_request_stream()
                 .map(|r| Request::SetPose(Box::new(r))),
+        ));
+        streams.push(Box::pin(
+            self.save_map
+                .0
+                .receive_request_stream()
+                .map(Request::SaveMap),
+        ));
+        streams.push(Box::pin(
+            self.load_map
+                .0
+                .receive_request_stream()
+                .map(Request::LoadMap),
         ));
         futures::stream::select_all(streams)
     }
@@ -139,6 +167,32 @@ impl Services {
                     .send_response(id, SetPoseResponse { success, message })
                     .map_err(|e| (name, e))
             }
+            Request::SaveMap(r) => {
+                let (server, name) = &self.save_map;
+                let Some((id, req)) = decoded(r, name, rosout) else {
+                    return;
+                };
+                let result = core.save_map(&req.filename);
+                log(name, &result, rosout);
+                let success = result.is_ok();
+                let message = result.unwrap_or_else(|e| e);
+                server
+                    .send_response(id, SaveMapResponse { success, message })
+                    .map_err(|e| (name, e))
+            }
+            Request::LoadMap(r) => {
+                let (server, name) = &self.load_map;
+                let Some((id, req)) = decoded(r, name, rosout) else {
+                    return;
+                };
+                let result = core.load_map(&req.filename);
+                log(name, &result, rosout);
+                let success = result.is_ok();
+                let message = result.unwrap_or_else(|e| e);
+                server
+                    .send_response(id, LoadMapResponse { success, message })
+                    .map_err(|e| (name, e))
+            }
         };
         if let Err((name, e)) = sent {
             rosout.warn(&format!("{name}: sending the response failed: {e:?}"));
@@ -159,6 +213,16 @@ fn request_id<R>(
             None
         }
     }
+}
+
+/// The request, or a warning when it could not be decoded.
+fn decoded<R>(
+    r: ReadResult<(RmwRequestId, R)>,
+    name: &str,
+    rosout: &Rosout,
+) -> Option<(RmwRequestId, R)> {
+    r.map_err(|e| rosout.warn(&format!("{name}: an undecodable request: {e:?}")))
+        .ok()
 }
 
 /// Logs a served request: done as info, refused as a warning.

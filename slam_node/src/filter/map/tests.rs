@@ -49,3 +49,78 @@ fn tentative_landmarks_are_confirmed_or_removed() {
         ObservationOutcome::Initialized { .. }
     ));
 }
+
+fn mapped_filter() -> EkfSlam {
+    use crate::motion_model::MotionInput;
+    let c = config(AssociationMode::Known);
+    let mut f = EkfSlam::new(&c, [0.5, -0.2, 0.1]).unwrap();
+    let marks = [[3.0, 1.0], [-2.0, 4.0], [1.0, -3.0]];
+    for step in 0..4 {
+        let obs: Vec<_> = marks
+            .iter()
+            .enumerate()
+            .map(|(k, &m)| measure(f.pose(), m, Some(10 + 3 * k as u32)))
+            .collect();
+        f.update(&obs).unwrap();
+        f.predict(&MotionInput::Velocity {
+            v_mps: 0.5,
+            omega_radps: 0.1 * step as f64,
+            dt_s: 0.5,
+        })
+        .unwrap();
+    }
+    f
+}
+
+/// Save → YAML → load gives the same landmarks and landmark covariance, bit for bit; the
+/// robot keeps the loading filter's pose, uncorrelated with the loaded map.
+#[test]
+fn saved_map_loads_bit_for_bit() {
+    let f = mapped_filter();
+    let saved = f.map_file("map");
+    assert_eq!(saved.landmark_ids, vec![10, 13, 16]);
+    let text = saved.to_yaml();
+    let read = crate::map_file::MapFile::from_yaml(&text).unwrap();
+    assert_eq!(read, saved);
+
+    let c = config(AssociationMode::Known);
+    let mut g = EkfSlam::new(&c, [0.0, 0.0, 0.0]).unwrap();
+    let pose_cov = g.pose_covariance();
+    assert_eq!(g.load_map(&read).unwrap(), 3);
+    assert_eq!(g.pose(), [0.0, 0.0, 0.0]);
+    assert_eq!(g.pose_covariance(), pose_cov);
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    let pf = f.covariance_matrix();
+    let pg = g.covariance_matrix();
+    assert_eq!(pg.nrows(), pf.nrows());
+    let n = pf.nrows();
+    let block = |p: &nalgebra::DMatrix<f64>| {
+        bits(
+            (3..n)
+                .flat_map(|i| (3..n).map(move |j| (i, j)))
+                .map(|(i, j)| p[(i, j)])
+                .collect(),
+        )
+    };
+    assert_eq!(block(&pg), block(&pf));
+    assert_eq!(bits(g.mean()[3..].to_vec()), bits(f.mean()[3..].to_vec()));
+    for (a, b) in f.landmarks().zip(g.landmarks()) {
+        assert_eq!(
+            (a.id, a.x_m.to_bits(), a.y_m.to_bits()),
+            (b.id, b.x_m.to_bits(), b.y_m.to_bits())
+        );
+        assert!(!g.is_tentative(b.id));
+    }
+    assert!((0..3).all(|i| (3..n).all(|j| pg[(i, j)] == 0.0)));
+    assert_eq!(
+        g.map_file("map").landmark_covariance,
+        saved.landmark_covariance
+    );
+
+    // A bad map leaves the filter as it was.
+    let mut bad = saved.clone();
+    bad.landmark_ids[1] = 10;
+    let before = g.mean().to_vec();
+    assert!(g.load_map(&bad).is_err());
+    assert_eq!(g.mean(), &before[..]);
+}
