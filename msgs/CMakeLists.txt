@@ -12,6 +12,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Associations.msg"
   "msg/UpdateDetails.msg"
   "srv/SetPose.srv"
+  "srv/SaveMap.srv"
+  "srv/LoadMap.srv"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

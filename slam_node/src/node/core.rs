@@ -152,6 +152,15 @@ impl Core {
         Ok(core)
     }
 
+    /// Takes settings changed at run time (only the keys of `params::runtime::RUNTIME`
+    /// differ): the filter's noise and gates, the fallback sensor noise.
+    pub fn retune(&mut self, settings: SlamNodeSettings) -> Result<(), FilterError> {
+        self.filter.retune(&settings.filter)?;
+        self.check.fallback_noise = settings.filter.observation_noise_std;
+        self.settings = settings;
+        Ok(())
+    }
+
     /// Starts over: an empty map at `initial_pose`, and the next odometry sets the time
     /// origin again (no prediction across the reset). Counters keep counting, and no stamp
     /// already published goes out again. Returns what was cleared.
@@ -178,6 +187,39 @@ impl Core {
              the estimate restarts at initial_pose {:?} with the next odometry",
             self.settings.node.initial_pose
         ))
+    }
+
+    /// Writes the map to `filename` (`~/save_map`; the format of [`crate::map_file`]).
+    pub fn save_map(&self, filename: &str) -> Result<String, String> {
+        if filename.is_empty() {
+            return Err("no filename given".into());
+        }
+        let map = self.filter.map_file(&self.settings.node.map_frame);
+        map.write(std::path::Path::new(filename))?;
+        Ok(format!("saved {} landmarks to {filename}", map.len()))
+    }
+
+    /// Replaces the map with the one in `filename` (`~/load_map`), keeping the robot's pose;
+    /// refused (map unchanged) when the file cannot be read, is not a valid map, or is in
+    /// another frame than `map_frame`.
+    pub fn load_map(&mut self, filename: &str) -> Result<String, String> {
+        let map = crate::map_file::MapFile::read(std::path::Path::new(filename))?;
+        let frame = &self.settings.node.map_frame;
+        if &map.frame != frame {
+            return Err(format!(
+                "{filename}: the map is in frame `{}`, this node's map_frame is `{frame}`",
+                map.frame
+            ));
+        }
+        let n = self
+            .filter
+            .load_map(&map)
+            .map_err(|e| format!("{filename}: {e}"))?;
+        self.associations.clear();
+        self.pose_dirty = true;
+        self.markers_dirty = true;
+        self.state_dirty = true;
+        Ok(format!("loaded {n} landmarks from {filename}"))
     }
 
     /// Puts the robot at the pose of `msg` (`/initialpose`, `~/set_pose`), keeping the map;
