@@ -58,6 +58,9 @@ pub enum RejectReason {
     /// A loop-closure pairing (large innovation covariance) with fewer than
     /// `loop_closure_min_support` such pairings in its scan.
     UnsupportedLoopClosure,
+    /// The map is held fixed (localization only) and the detection matched none of its
+    /// landmarks: it would have created one.
+    NotInFixedMap,
 }
 
 impl RejectReason {
@@ -76,6 +79,7 @@ impl RejectReason {
             RejectReason::BetweenGates => "between_gates",
             RejectReason::NotJointlyCompatible => "not_jointly_compatible",
             RejectReason::UnsupportedLoopClosure => "unsupported_loop_closure",
+            RejectReason::NotInFixedMap => "not_in_fixed_map",
         }
     }
 }

@@ -102,7 +102,21 @@ impl EkfSlam {
             .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?; // L⁻¹ ν
         let nis = w.norm_squared();
         let log_det_s = 2.0 * l.diagonal().iter().map(|d| d.ln()).sum::<f64>();
-        let dx = v_t.tr_mul(&w); // K ν = V L⁻¹ ν
+        // A fixed map (Schmidt–Kalman consider states): the gain applied is K' = K with
+        // every row but the robot's zeroed, V' = K' L. The Joseph identity below holds for
+        // any gain: P ← P − V Vᵀ + E Eᵀ with E = (K' S − B) L⁻ᵀ = V' − V, which is −V on the
+        // landmark rows and 0 on the robot's. The landmark block gets −V_L V_Lᵀ + V_L V_Lᵀ
+        // (unchanged up to rounding), the robot–landmark block the consider update.
+        let robot_only_gain;
+        let v_gain = if self.map_fixed {
+            let mut v = v_t.clone();
+            v.columns_mut(3, v.ncols() - 3).fill(0.0);
+            robot_only_gain = v;
+            &robot_only_gain
+        } else {
+            &v_t
+        };
+        let dx = v_gain.tr_mul(&w); // K ν = V L⁻¹ ν
         if !(dx.iter().all(|v| v.is_finite())
             && nis.is_finite()
             && v_t.iter().all(|v| v.is_finite()))
@@ -119,7 +133,7 @@ impl EkfSlam {
             let lt = l.transpose();
             let mut gain_rows = Vec::new();
             for &row in &cols {
-                let k = lt.solve_upper_triangular(&v_t.column(row).into_owned());
+                let k = lt.solve_upper_triangular(&v_gain.column(row).into_owned());
                 gain_rows.push((row, k.unwrap_or_else(|| DVector::from_element(m, f64::NAN))));
             }
             ins.correction = Some(super::inspect::CorrectionDetails {
@@ -132,15 +146,15 @@ impl EkfSlam {
                 prior_rows: cols.clone(),
             });
         }
-        // Gain error of the computed K: Dᵀ = L Vᵀ − Bᵀ, Eᵀ = L⁻¹ Dᵀ.
-        let d_t = &l * &v_t - &b_t;
+        // Gain error of the applied K: Dᵀ = L V'ᵀ − Bᵀ, Eᵀ = L⁻¹ Dᵀ.
+        let d_t = &l * v_gain - &b_t;
         let e_t = l
             .solve_lower_triangular(&d_t)
             .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?;
         let v = v_t.transpose();
         self.cov.add_symmetric_product(&(-&v), &v_t);
         let rounding = f64::EPSILON * self.cov.max_diagonal();
-        if e_t.norm_squared() > rounding {
+        if self.map_fixed || e_t.norm_squared() > rounding {
             self.cov.add_symmetric_product(&e_t.transpose(), &e_t);
         }
         for (x, d) in self.mean.iter_mut().zip(dx.iter()) {

@@ -87,6 +87,9 @@ pub struct EkfSlam {
     pub(crate) nis_window: nis_window::NisWindow,
     /// Counters of the linearity test.
     pub(crate) update_stats: UpdateStats,
+    /// Localization only: the landmarks are consider states (see
+    /// [`EkfSlam::set_map_fixed`]).
+    pub(crate) map_fixed: bool,
 }
 
 /// Capacity reserved up front, in landmarks: avoids the first few reallocations.
@@ -131,7 +134,25 @@ impl EkfSlam {
                 config.nis_test_probability,
             ),
             update_stats: UpdateStats::default(),
+            map_fixed: false,
         })
+    }
+
+    /// Holds the map fixed (localization only) or lets SLAM go on.
+    ///
+    /// Fixed, the landmarks become *consider* states (Schmidt–Kalman): every update uses
+    /// their covariance and their correlation with the robot, but its gain is zero on their
+    /// rows, so their means never move and no landmark is created or removed; detections
+    /// of nothing in the map are rejected as `not_in_fixed_map`. The covariance update is
+    /// the Joseph form for that gain, so it stays consistent (the correction module has the
+    /// algebra). Meant for a map loaded from a file, to localize in it.
+    pub fn set_map_fixed(&mut self, fixed: bool) {
+        self.map_fixed = fixed;
+    }
+
+    /// Whether the map is held fixed ([`EkfSlam::set_map_fixed`]).
+    pub fn map_fixed(&self) -> bool {
+        self.map_fixed
     }
 
     /// Cumulative counters of the linearity test of the update.

@@ -134,6 +134,16 @@ fn exercised_filter(seed: u64) -> EkfSlam {
 
 /// Dense reference: the full H and the literal Joseph form.
 fn dense_update(f: &EkfSlam, observations: &[Observation]) -> (DVector<f64>, DMatrix<f64>) {
+    dense_joseph(f, observations, false)
+}
+
+/// The literal Joseph form for the optimal gain, or with `robot_only` for the gain with
+/// every row but the robot's zeroed (Schmidt–Kalman: the landmarks as consider states).
+fn dense_joseph(
+    f: &EkfSlam,
+    observations: &[Observation],
+    robot_only: bool,
+) -> (DVector<f64>, DMatrix<f64>) {
     let n = f.mean().len();
     let x = DVector::from_column_slice(f.mean());
     let p = f.covariance_matrix();
@@ -164,7 +174,10 @@ fn dense_update(f: &EkfSlam, observations: &[Observation]) -> (DVector<f64>, DMa
         r.view_mut((2 * k, 2 * k), (2, 2)).copy_from(&r1);
     }
     let s = &h * &p * h.transpose() + &r;
-    let k = &p * h.transpose() * s.try_inverse().unwrap();
+    let mut k = &p * h.transpose() * s.try_inverse().unwrap();
+    if robot_only {
+        k.rows_mut(3, n - 3).fill(0.0);
+    }
     let i_kh = DMatrix::identity(n, n) - &k * &h;
     let p_new = &i_kh * &p * i_kh.transpose() + &k * &r * k.transpose();
     let mut x_new = x + &k * nu;
@@ -181,6 +194,47 @@ fn batched_sparse_update_equals_dense_joseph() {
     let x = DVector::from_column_slice(f.mean());
     assert!((x - x_ref).abs().max() < 1e-10);
     assert!((f.covariance_matrix() - p_ref).abs().max() < 1e-10);
+}
+
+#[test]
+fn a_fixed_map_is_a_consider_update_that_never_moves_a_landmark() {
+    let mut f = exercised_filter(5);
+    f.set_map_fixed(true);
+    let map_before = f.mean()[3..].to_vec();
+    let p_before = f.covariance_matrix();
+    let scan = [obs(2.2, 0.1, 0), obs(3.4, -0.8, 2)];
+    let (x_ref, p_ref) = dense_joseph(&f, &scan, true);
+    let rep = f.update(&scan).unwrap();
+    assert!(rep
+        .outcomes
+        .iter()
+        .all(|o| matches!(o, ObservationOutcome::Updated { .. })));
+    let x = DVector::from_column_slice(f.mean());
+    assert!((&x - &x_ref).abs().max() < 1e-10);
+    assert!((f.covariance_matrix() - &p_ref).abs().max() < 1e-10);
+    // The landmarks' means do not move at all, their block only by rounding, and the
+    // robot is corrected.
+    assert_eq!(&f.mean()[3..], &map_before[..]);
+    let n = p_before.nrows();
+    let p = f.covariance_matrix();
+    let block = |m: &DMatrix<f64>| m.view((3, 3), (n - 3, n - 3)).into_owned();
+    assert!((block(&p) - block(&p_before)).abs().max() < 1e-14);
+    assert!(p[(0, 0)] < p_before[(0, 0)] && p[(1, 1)] < p_before[(1, 1)]);
+    assert!(min_eigenvalue(&p) > 0.0);
+    // Nothing is added to a fixed map, and nothing is fused after letting SLAM go on
+    // differently from an unfixed filter.
+    let rep = f.update(&[obs(2.0, 1.0, 42)]).unwrap();
+    assert_eq!(
+        rep.outcomes,
+        vec![ObservationOutcome::Rejected {
+            reason: RejectReason::NotInFixedMap
+        }]
+    );
+    assert_eq!(f.landmark_count(), 4);
+    f.set_map_fixed(false);
+    let (x_ref, _) = dense_update(&f, &scan);
+    f.update(&scan).unwrap();
+    assert!((DVector::from_column_slice(f.mean()) - x_ref).abs().max() < 1e-10);
 }
 
 #[test]

@@ -127,8 +127,10 @@ impl EkfSlam {
         let innovation = if blocks.is_empty() {
             None
         } else {
-            let prior =
-                (self.config.jacobians == JacobianPoint::Invariant).then(|| self.mean.clone());
+            // The invariant retraction rotates the landmarks with the robot's heading
+            // correction, which a fixed map must not do: there it is the standard EKF.
+            let prior = (self.config.jacobians == JacobianPoint::Invariant && !self.map_fixed)
+                .then(|| self.mean.clone());
             let innovation = self.joint_correction(&blocks)?;
             if let Some(prior) = prior {
                 self.retract_invariant(&prior);
@@ -153,6 +155,12 @@ impl EkfSlam {
 
         for (i, p) in plans.iter().enumerate() {
             if let Plan::Place(id) = *p {
+                if self.map_fixed {
+                    outcomes[i] = Some(ObservationOutcome::Rejected {
+                        reason: RejectReason::NotInFixedMap,
+                    });
+                    continue;
+                }
                 let o = &observations[i];
                 self.add_landmark(id, o.range_m, o.bearing_rad, sensor);
                 outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: id });
@@ -173,7 +181,9 @@ impl EkfSlam {
         if self.inspector.is_some() {
             self.record_inspection(prior_pose, observations, &blocks, &fused, &report);
         }
-        self.manage_map(&report.outcomes);
+        if !self.map_fixed {
+            self.manage_map(&report.outcomes);
+        }
         Ok(report)
     }
 
