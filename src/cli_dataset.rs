@@ -119,3 +119,27 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// `ekf-slam export-bag`.
+#[derive(Debug, Args)]
+pub struct ExportBagArgs {
+    /// Dataset scenario (a file, or a name in config/datasets/).
+    pub scenario: String,
+    /// The bag directory to create (must not exist, or be empty).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Writes the scenario's log as the replay node publishes it and prints what is in the bag.
+pub fn export_bag(args: ExportBagArgs) -> Result<()> {
+    let path = ekf_slam::demo::dataset::dataset_scenario_path(&args.scenario)?
+        .with_context(|| format!("`{}` is not a dataset scenario", args.scenario))?;
+    let summary = ekf_slam::demo::export::export_bag_file(&path, &args.out)
+        .with_context(|| format!("exporting {} to {}", path.display(), args.out.display()))?;
+    let m = &summary.metadata;
+    println!("wrote {} ({} messages)", summary.dir.display(), m.message_count);
+    for t in &m.topics {
+        println!("  {} ({}): {}", t.name, t.type_name, t.message_count);
+    }
+    Ok(())
+}

@@ -19,6 +19,7 @@
 //! files. [`DemoOutcome::exact`] says whether every step's estimate arrived exactly.
 
 pub mod dataset;
+pub mod export;
 pub mod fleet;
 mod record;
 pub mod report;

@@ -37,6 +37,9 @@ enum Command {
     Demo(ekf_slam::demo::DemoArgs),
     /// Publish a rosbag2 bag's topics over DDS (loopback), like `ros2 bag play`.
     Play(bag_cmd::PlayArgs),
+    /// Write a dataset scenario's robot log as a rosbag2 bag (MCAP): the messages the
+    /// dataset replay node publishes (`/clock`, `/odom`, `/landmark_detections`, `/tf`).
+    ExportBag(cli_dataset::ExportBagArgs),
     /// Robust association: nearest neighbour against JCBB, the M_DIST_TH sweep
     /// and the wrong-ID gate; writes docs/association.md and its figures.
     Association(ekf_slam::reports::association::AssociationArgs),
@@ -59,6 +62,7 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(args) => cli::bench(args),
         Command::Demo(args) => ekf_slam::demo::main(args),
         Command::Play(args) => bag_cmd::play(args),
+        Command::ExportBag(args) => cli_dataset::export_bag(args),
         Command::Stress(args) => stress_cmd::stress(args),
         Command::Association(args) => {
             for p in ekf_slam::reports::association::generate(&args)? {

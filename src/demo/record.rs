@@ -20,6 +20,21 @@ use slam_node::node::SlamNodeTopics;
 use super::{context, DemoError, BASELINE_NAMESPACE};
 use crate::bag_dds::record::{RecordTopic, Recorder};
 
+/// What the simulator node and the dataset replay node both publish, with the QoS they
+/// offer: `/clock`, `odom`, `landmark_detections` and `/tf` (`sim` resolves the relative
+/// names).
+pub(super) fn estimator_input_topics(
+    sim: &dyn Fn(&str) -> Result<String, DemoError>,
+) -> Result<[RecordTopic; 4], DemoError> {
+    let sensor = Q::reliable(sim_node::node::params::SimNodeParams::default().qos_depth as u32);
+    Ok([
+        RecordTopic::of::<Clock>("/clock", Q::best_effort(1)),
+        RecordTopic::of::<Odometry>(&sim("odom")?, sensor),
+        RecordTopic::of::<ObservationRangeBearing>(&sim("landmark_detections")?, sensor),
+        RecordTopic::of::<TFMessage>("/tf", Q::reliable(100)),
+    ])
+}
+
 /// Every topic of the demo with the QoS its publisher offers: the simulator's outputs
 /// (`sim` resolves its relative names), both estimators' outputs and both evaluations.
 pub(super) fn topics(
@@ -28,13 +43,14 @@ pub(super) fn topics(
 ) -> Result<Vec<RecordTopic>, DemoError> {
     let sensor = Q::reliable(sim_node::node::params::SimNodeParams::default().qos_depth as u32);
     let latched = Q::reliable(1).transient_local();
+    let [clock, odom, detections, tf] = estimator_input_topics(sim)?;
     let mut t = vec![
-        RecordTopic::of::<Clock>("/clock", Q::best_effort(1)),
-        RecordTopic::of::<Odometry>(&sim("odom")?, sensor),
-        RecordTopic::of::<ObservationRangeBearing>(&sim("landmark_detections")?, sensor),
+        clock,
+        odom,
+        detections,
         RecordTopic::of::<PoseStamped>(&sim("ground_truth/pose")?, sensor),
         RecordTopic::of::<MarkerArray>(&sim("ground_truth/landmarks")?, latched),
-        RecordTopic::of::<TFMessage>("/tf", Q::reliable(100)),
+        tf,
     ];
     for e in estimators {
         t.extend([

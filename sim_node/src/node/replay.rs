@@ -18,7 +18,6 @@ use std::collections::VecDeque;
 use std::future::Future;
 use std::time::{Duration, Instant};
 
-use msgs::builtin_interfaces::Time;
 use msgs::ekf_slam_msgs::SlamState;
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
@@ -30,12 +29,16 @@ use ros_runtime::logging::{RateLimitedLog, Rosout};
 use ros_runtime::{pubsub, qos, shutdown, LogLevel, NodeIdentity, RosArgs, RuntimeError};
 use tokio::sync::watch;
 
-use super::convert::{self, DeadReckoning, Frames};
+use super::convert::{self, Frames};
 use super::params::SimNodeParams;
 use super::sim::flow::{secs, wait_for_subscribers, Out, Pacing, StampWatch};
 use super::sim::{SimNodeError, SimProgress, SimRunSummary};
 use crate::config::{OdometryNoiseStd, SensorNoiseStd};
 use crate::dataset::{DatasetSource, RobotLog, TimeWindow};
+
+pub mod sequence;
+
+pub use sequence::{ReplayFrame, ReplayMessage, ReplayMessages};
 
 /// The recorded run to publish.
 #[derive(Debug, Clone)]
@@ -227,10 +230,11 @@ async fn replay(
     summary: &mut SimRunSummary,
 ) -> Result<(), SimNodeError> {
     let warn = RateLimitedLog::per_second();
-    let source = DatasetSource::new(&input.log, input.window)
+    let frames: Frames = params.frames.to_frames();
+    let sequence = ReplayMessages::new(input, frames)
         .map_err(|e| SimNodeError::Config(e.to_string()))?;
-    let start_ns = source.start_ns();
-    let total = source.clone().count() as u64;
+    let start_ns = sequence.start_ns();
+    let total = sequence.total_steps();
     let report = |p: SimProgress| {
         if let Some(tx) = progress {
             tx.send_replace(p);
@@ -240,13 +244,6 @@ async fn replay(
         total_steps: total,
         ..SimProgress::default()
     });
-    let frames: Frames = params.frames.to_frames();
-    let max_range_m = input
-        .log
-        .scans
-        .iter()
-        .flat_map(|s| s.landmarks.iter().map(|d| d.range_m))
-        .fold(0.0, f64::max);
     rosout.info(&format!(
         "robot {} log: {total} steps, publishing {} and {}",
         input.log.robot, io.odom.topic, io.detections.topic
@@ -267,96 +264,73 @@ async fn replay(
 
     let started = Instant::now();
     let mut retries = 0;
-    let mut dr = DeadReckoning::new([0.0; 3], input.odometry_noise_std);
     let flow_timeout = secs(params.flow_control.timeout_s);
     let window = params.flow_control.window_steps as usize;
     // Stamps of the last `window` steps, for the pose flow control.
     let mut recent: VecDeque<i64> = VecDeque::with_capacity(window + 1);
-    let publish_clock = |clock: &Option<ClockPublisher>, stamp: Time| {
-        if let Some(c) = clock {
-            let _ = c.publish(stamp);
-        }
-    };
-
-    let t0 = Time::from_nanos(start_ns);
-    publish_clock(&io.clock, t0);
-    io.odom
-        .send(
-            convert::odometry_msg(t0, &frames, &dr, 0.0, 0.0),
-            &mut retries,
-            &warn,
-            rosout,
-        )
-        .await?;
-    recent.push_back(start_ns);
 
     let mut detections = 0u64;
     let mut last_scan_ns: Option<i64> = None;
-    for (i, step) in source.enumerate() {
-        let k = i as u64 + 1;
-        if params.speed > 0.0 {
-            let due = started + Duration::from_secs_f64(step.time_s / params.speed);
-            tokio::time::sleep_until(due.into()).await;
-        }
-        let window_ns = (recent.len() > window).then(|| recent[recent.len() - 1 - window]);
-        let waited = io
-            .pacing(node, flow_timeout)
-            .before_step(
-                last_scan_ns.take(),
-                window_ns,
-                &mut summary.flow_control_timeouts,
-                &warn,
-                rosout,
-            )
-            .await;
-        if waited {
-            summary.flow_control_waits += 1;
-        }
-        let stamp = Time::from_nanos(step.stamp_ns);
-        publish_clock(&io.clock, stamp);
-        dr.advance(&step.odometry);
-        let (v, w) = (step.odometry.v_mps, step.odometry.omega_radps);
-        io.odom
-            .send(
-                convert::odometry_msg(stamp, &frames, &dr, v, w),
-                &mut retries,
-                &warn,
-                rosout,
-            )
-            .await?;
-        if let Some((scan, _)) = step.usable_scan(input.max_abs_bearing_rad) {
-            if !scan.detections.is_empty() {
-                let msg = convert::range_bearing_msg(
-                    stamp,
-                    &frames,
-                    &scan,
-                    [0.0, max_range_m],
-                    input.sensor_noise_std,
-                );
-                io.detections.send(msg, &mut retries, &warn, rosout).await?;
-                summary.scans += 1;
-                detections += scan.detections.len() as u64;
-                last_scan_ns = Some(step.stamp_ns);
+    for frame in sequence {
+        let k = frame.step;
+        let stamp_ns = frame.stamp.to_nanos();
+        if k > 0 {
+            // The origin goes out at once; every step waits for its time and the estimators.
+            if params.speed > 0.0 {
+                let due = started + Duration::from_secs_f64(frame.time_s / params.speed);
+                tokio::time::sleep_until(due.into()).await;
+            }
+            let window_ns = (recent.len() > window).then(|| recent[recent.len() - 1 - window]);
+            let waited = io
+                .pacing(node, flow_timeout)
+                .before_step(
+                    last_scan_ns.take(),
+                    window_ns,
+                    &mut summary.flow_control_timeouts,
+                    &warn,
+                    rosout,
+                )
+                .await;
+            if waited {
+                summary.flow_control_waits += 1;
             }
         }
-        io.tf
-            .send(
-                convert::odom_tf_msg(stamp, &frames, &dr),
-                &mut retries,
-                &warn,
-                rosout,
-            )
-            .await?;
-        recent.push_back(step.stamp_ns);
+        for message in frame.messages() {
+            match message {
+                ReplayMessage::Clock(t) => {
+                    if let Some(c) = &io.clock {
+                        let _ = c.publish(t);
+                    }
+                }
+                ReplayMessage::Odometry(m) => {
+                    io.odom.send(m.clone(), &mut retries, &warn, rosout).await?;
+                }
+                ReplayMessage::Detections(m) => {
+                    io.detections
+                        .send(m.clone(), &mut retries, &warn, rosout)
+                        .await?;
+                    summary.scans += 1;
+                    detections += m.sensed_data.len() as u64;
+                    last_scan_ns = Some(stamp_ns);
+                }
+                ReplayMessage::Tf(m) => {
+                    io.tf.send(m.clone(), &mut retries, &warn, rosout).await?;
+                }
+            }
+        }
+        recent.push_back(stamp_ns);
+        if k == 0 {
+            continue;
+        }
         if recent.len() > window + 1 {
             recent.pop_front();
         }
         summary.steps = k;
-        summary.final_stamp = stamp;
+        summary.final_stamp = frame.stamp;
         report(SimProgress {
             step: k,
             total_steps: total,
-            time_s: step.time_s,
+            time_s: frame.time_s,
             detections,
             done: false,
         });
