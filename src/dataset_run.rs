@@ -159,8 +159,18 @@ pub fn run_filter(
 pub fn run_filter_observed(
     input: &DatasetInput,
     config: &FilterConfig,
-    mut after_scan: impl FnMut(&EkfSlam),
+    after_scan: impl FnMut(&EkfSlam),
 ) -> Result<DatasetTrack, DatasetRunError> {
+    run_filter_final(input, config, after_scan).map(|(track, _)| track)
+}
+
+/// [`run_filter_observed`], returning the filter as it stands after the window's last
+/// step too (the final joint state and covariance).
+pub fn run_filter_final(
+    input: &DatasetInput,
+    config: &FilterConfig,
+    mut after_scan: impl FnMut(&EkfSlam),
+) -> Result<(DatasetTrack, EkfSlam), DatasetRunError> {
     let method = Method::of_config(config);
     let fail = |time_s: f64| {
         move |source: FilterError| DatasetRunError::Filter {
@@ -208,7 +218,8 @@ pub fn run_filter_observed(
             ],
         )
     });
-    Ok(track.finish(filter.pose(), confirmed))
+    let track = track.finish(filter.pose(), confirmed);
+    Ok((track, filter))
 }
 
 /// EKF-SLAM and the odometry-only baseline on one dataset scenario.
