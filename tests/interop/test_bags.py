@@ -373,3 +373,73 @@ def test_run_bag_estimates_from_a_bag_rosbags_writes(tmp_path):
     assert got.keys() == landmarks.keys()
     for i, xy in landmarks.items():
         assert got[i] == pytest.approx(xy, abs=1e-9)
+
+
+def test_rosbags_reads_every_topic_of_an_exported_dataset_bag(tmp_path):
+    """`ekf-slam export-bag` on the committed MR.CLAM excerpt: `rosbags`' AnyReader (types
+    from the bag, hashes checked against them) decodes every message of every topic the
+    replay node publishes; each message's log time is its stamp plus its place in the step
+    (/clock +0, /odom +1, /landmark_detections +2, /tf +3 ns), and the counts are those of
+    the metadata."""
+    if not EKF_SLAM.exists():
+        pytest.skip(f"{EKF_SLAM} missing: `cargo build --release --bin ekf-slam` (run_suite.sh does)")
+    from rosbags.highlevel import AnyReader
+
+    scenario = tmp_path / "excerpt.yaml"
+    scenario.write_text(
+        "name: excerpt\n"
+        "description: the synthetic excerpt\n"
+        "dataset: {format: mrclam, dir: tests/data/mrclam_excerpt, robot: 1,"
+        " max_abs_bearing_rad: 0.45}\n"
+        "filter:\n"
+        "  motion_model: odometry\n"
+        "  motion_noise_std: {v_mps: 0.02, omega_radps: 0.05}\n"
+        "  observation_noise_std: {range_m: 0.03, bearing_rad: 0.004}\n"
+        "  association: known\n")
+    bag = tmp_path / "bag"
+    res = subprocess.run([str(EKF_SLAM), "export-bag", str(scenario), "--out", str(bag)],
+                         capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert res.returncode == 0, res.stderr
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    counts = {t["topic_metadata"]["name"]: t["message_count"]
+              for t in meta["topics_with_message_count"]}
+    offset = {"/clock": 0, "/odom": 1, "/landmark_detections": 2, "/tf": 3}
+    types = {"/clock": "rosgraph_msgs/msg/Clock", "/odom": "nav_msgs/msg/Odometry",
+             "/landmark_detections": "mrpt_msgs/msg/ObservationRangeBearing",
+             "/tf": "tf2_msgs/msg/TFMessage"}
+    assert set(counts) == set(types)
+    seen = {name: 0 for name in types}
+    with AnyReader([bag]) as reader:
+        conns = {c.topic: c for c in reader.connections}
+        assert set(conns) == set(types)
+        for name, c in conns.items():
+            assert c.msgtype == types[name]
+            assert c.digest.startswith("RIHS01_")
+        reliability = {c.topic: c.ext.offered_qos_profiles[0].reliability.name.lower()
+                       for c in conns.values()}
+        assert reliability == {"/clock": "best_effort", "/odom": "reliable",
+                               "/landmark_detections": "reliable", "/tf": "reliable"}
+        last = 0
+        for c, t, raw in reader.messages():
+            msg = reader.deserialize(raw, c.msgtype)
+            if c.topic == "/clock":
+                stamp = msg.clock
+            elif c.topic == "/tf":
+                assert len(msg.transforms) == 1
+                tf = msg.transforms[0]
+                assert (tf.header.frame_id, tf.child_frame_id) == ("odom", "base_link")
+                stamp = tf.header.stamp
+            else:
+                stamp = msg.header.stamp
+            if c.topic == "/landmark_detections":
+                assert msg.sensed_data and all(abs(o.yaw) <= 0.45 for o in msg.sensed_data)
+                assert msg.sensor_std_range == 0.03 and msg.sensor_std_yaw == 0.004
+            if c.topic == "/odom":
+                assert math.isfinite(msg.pose.pose.position.x)
+            assert t == stamp.sec * 1_000_000_000 + stamp.nanosec + offset[c.topic]
+            assert t > last
+            last = t
+            seen[c.topic] += 1
+    assert seen == counts
+    assert counts["/clock"] == counts["/odom"] == counts["/tf"] + 1
+    assert counts["/landmark_detections"] > 100
