@@ -137,7 +137,11 @@ pub fn export_bag(args: ExportBagArgs) -> Result<()> {
     let summary = ekf_slam::demo::export::export_bag_file(&path, &args.out)
         .with_context(|| format!("exporting {} to {}", path.display(), args.out.display()))?;
     let m = &summary.metadata;
-    println!("wrote {} ({} messages)", summary.dir.display(), m.message_count);
+    println!(
+        "wrote {} ({} messages)",
+        summary.dir.display(),
+        m.message_count
+    );
     for t in &m.topics {
         println!("  {} ({}): {}", t.name, t.type_name, t.message_count);
     }

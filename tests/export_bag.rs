@@ -137,7 +137,10 @@ fn exported_bag_holds_the_replay_sequence() {
     let depth = SimNodeParams::default().qos_depth as u32;
     assert_eq!(qos("/clock"), [rosbag::QosProfile::best_effort(1)]);
     assert_eq!(qos("/odom"), [rosbag::QosProfile::reliable(depth)]);
-    assert_eq!(qos("/landmark_detections"), [rosbag::QosProfile::reliable(depth)]);
+    assert_eq!(
+        qos("/landmark_detections"),
+        [rosbag::QosProfile::reliable(depth)]
+    );
     assert_eq!(qos("/tf"), [rosbag::QosProfile::reliable(100)]);
 
     let mut messages = bag.messages().iter();

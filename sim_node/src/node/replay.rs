@@ -9,6 +9,9 @@
 //! messages and `/tf` the dead reckoning after them. A first `odom` at the window's start
 //! (zero twist) gives the estimators their time origin.
 //!
+//! That sequence is plain data, [`sequence::ReplayMessages`] (no DDS, no async): this node
+//! adds the pacing and publishes it, and a bag export writes the same frames.
+//!
 //! Topics, QoS, the wait for subscribers and the flow control on the estimators'
 //! `slam/state` and `slam/pose` are the simulator node's ([`super::sim`]): nothing is
 //! dropped and every subscriber sees the same messages in the same order, so the estimate
@@ -231,8 +234,8 @@ async fn replay(
 ) -> Result<(), SimNodeError> {
     let warn = RateLimitedLog::per_second();
     let frames: Frames = params.frames.to_frames();
-    let sequence = ReplayMessages::new(input, frames)
-        .map_err(|e| SimNodeError::Config(e.to_string()))?;
+    let sequence =
+        ReplayMessages::new(input, frames).map_err(|e| SimNodeError::Config(e.to_string()))?;
     let start_ns = sequence.start_ns();
     let total = sequence.total_steps();
     let report = |p: SimProgress| {
