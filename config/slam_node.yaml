@@ -23,6 +23,7 @@ slam_node:
     odom_frame: odom
     base_frame: base_link
     use_tf_for_detections: true         # detections in another frame: its pose in base_frame
+    localization_only: false            # hold the map fixed (after ~/load_map): localize, add nothing
                                         # from /tf_static or /tf is the sensor mount
     odometry_source: pose_delta         # pose_delta | twist | tf (odom -> base_link on /tf)
     # sensor_noise_override: { range_m: 0.1, bearing_rad: 0.0349 }  # instead of the messages' σ

@@ -3,8 +3,9 @@ a map saved by one slam_node and loaded by a fresh one gives the same landmarks,
 landmark covariance on slam/state, bit for bit; a file that does not exist is refused with
 the reason and the node keeps running."""
 from conftest import qos_reliable, wait_until
-from feeder import World
-from test_feed import START, final_msgs, run_feed, start_slam
+from feeder import T0_NS, World
+from geometry import stamp_ns
+from test_feed import START, check_pose, final_msgs, run_feed, start_slam
 
 
 def call(peer, srv, name, filename, timeout=15.0):
@@ -65,3 +66,21 @@ def test_save_then_load_in_a_fresh_node(peer, launcher, tmp_path):
     assert mean == saved[1]
     assert cov == saved[2]
     assert second.alive()
+
+    # Localization only in the saved map: the same data fed to a third node, which loads the
+    # map first, moves the robot along and never moves, adds or removes a landmark.
+    third = start_slam(launcher, "localization_only:=true", ns="/loc")
+    r = call(peer, LoadMap, "/loc/slam_node/load_map", path)
+    assert r.success, r.message
+    # (The map is in place once the service has answered.)
+    feed, final = run_feed(peer, launcher, World(start=START), ns="/loc")
+    _, pose = final_msgs(feed, final)
+    # The newest state of the data (the one sent at the load is stamped with the clock).
+    state = max((m for m in feed.state.msgs if stamp_ns(m.header.stamp) <= final),
+                key=lambda m: stamp_ns(m.header.stamp))
+    assert stamp_ns(state.header.stamp) > T0_NS, "a state of the localization run"
+    ids, mean, cov = landmark_block(state)
+    assert ids == saved[0]
+    assert mean == saved[1], "the fixed map's means never move"
+    check_pose(World(start=START), pose, final)
+    assert third.alive()

@@ -66,6 +66,7 @@ impl EkfSlam {
         }
         f.next_id = map.landmark_ids.iter().max().map_or(0, |m| m + 1);
         f.inspector = self.inspector.take();
+        f.map_fixed = self.map_fixed;
         *self = f;
         Ok(map.len())
     }

@@ -102,7 +102,8 @@ impl Core {
         events: Option<tokio::sync::mpsc::UnboundedSender<FilterEvent>>,
     ) -> Result<Core, FilterError> {
         let n = &settings.node;
-        let filter = EkfSlam::new(&settings.filter, n.initial_pose)?;
+        let mut filter = EkfSlam::new(&settings.filter, n.initial_pose)?;
+        filter.set_map_fixed(n.localization_only);
         let queue = InputQueue::new(queue_config(&settings));
         let check = DetectionCheck {
             base_frame: n.base_frame.clone(),
@@ -170,6 +171,8 @@ impl Core {
         let landmarks = self.filter.landmark_count();
         let pending = self.queue.pending();
         self.filter = filter;
+        self.filter
+            .set_map_fixed(self.settings.node.localization_only);
         self.filter.set_inspection(self.inspecting);
         self.queue = InputQueue::new(queue_config(&self.settings));
         self.path = PathBuffer::new(self.settings.node.path_max_length);
@@ -216,7 +219,7 @@ impl Core {
             .load_map(&map)
             .map_err(|e| format!("{filename}: {e}"))?;
         self.associations.clear();
-        self.pose_dirty = true;
+        self.pose_dirty = self.has_time();
         self.markers_dirty = true;
         self.state_dirty = true;
         Ok(format!("loaded {n} landmarks from {filename}"))
@@ -230,7 +233,7 @@ impl Core {
         self.filter
             .set_pose(pose, &cov)
             .map_err(|e| format!("pose refused: {e}"))?;
-        self.pose_dirty = true;
+        self.pose_dirty = self.has_time();
         self.path_dirty = true;
         self.markers_dirty = true;
         self.state_dirty = true;
@@ -569,6 +572,15 @@ impl Core {
                 }
             }
         }
+    }
+
+    /// Whether the estimate has a stamp of its own (odometry arrived since the start or
+    /// the last reset). Before that a pose would go out stamped with the node's clock, and
+    /// every pose of data stamped earlier (a replayed recording) would then be suppressed
+    /// as older: a pose set or a map loaded before any data goes out with the first
+    /// odometry instead.
+    fn has_time(&self) -> bool {
+        self.queue.last_odometry().is_some() || self.queue.applied_ns().is_some()
     }
 
     /// The time the estimate refers to: the last odometry's stamp (the motion is integrated

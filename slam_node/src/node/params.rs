@@ -48,6 +48,10 @@ pub struct NodeParams {
     /// has `base_frame → frame` (at the detection's stamp): that transform, composed with
     /// `sensor_pose_on_robot`, is the sensor's mount. Off: such messages are dropped.
     pub use_tf_for_detections: bool,
+    /// Localization only: the map is held fixed (a map loaded with `~/load_map`, or the one
+    /// built so far), the robot localizes against it and nothing is added or removed
+    /// (the landmarks as consider states, [`crate::EkfSlam::set_map_fixed`]).
+    pub localization_only: bool,
     /// `pose_delta` (relative motion of consecutive odometry poses), `twist`
     /// (`twist.linear.x`, `twist.angular.z` × dt) or `tf` (pose deltas of the
     /// `odom_frame → base_frame` transform on `/tf`).
@@ -113,6 +117,7 @@ impl Default for NodeParams {
             odom_frame: "odom".into(),
             base_frame: "base_link".into(),
             use_tf_for_detections: true,
+            localization_only: false,
             odometry_source: OdometrySource::PoseDelta,
             sensor_noise_override: None,
             publish_tf: true,
