@@ -536,7 +536,10 @@ impl Core {
                                 Time::from_nanos(batch.stamp_ns),
                                 &self.settings.node.map_frame,
                             ));
-                            if let Some(ins) = self.filter.take_inspection() {
+                            // Only for slam/update: an offline caller that turned the
+                            // filter's inspection on itself takes it from the filter.
+                            let ins = self.inspecting.then(|| self.filter.take_inspection());
+                            if let Some(ins) = ins.flatten() {
                                 let estimator = crate::config::Estimator {
                                     jacobians: self.settings.filter.jacobians,
                                     update_iterations: self.settings.filter.update_iterations,
