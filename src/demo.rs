@@ -431,6 +431,21 @@ pub async fn run_demo(
             ));
         }
     }
+    // Discovery is not symmetric: an evaluator can see a slam node's slam/associations
+    // writer before that writer has matched the evaluator, and the writer publishes only to
+    // matched readers. Every scan's decisions must reach the evaluator, so the data waits.
+    for rx in [&mut slam.progress, &mut baseline.progress] {
+        let ok =
+            tokio::time::timeout(setup_timeout, rx.wait_for(|p| p.associations_readers > 0)).await;
+        if !matches!(ok, Ok(Ok(_))) {
+            let _ = stop_all_tx.send(true);
+            let _ = slam.stop.send(());
+            let _ = baseline.stop.send(());
+            return Err(DemoError::Setup(
+                "a slam node's slam/associations never matched its evaluator".into(),
+            ));
+        }
+    }
     let recorder = match &cfg.record {
         Some(dir) => {
             let topics = record::topics(&resolve, [&slam_ready.topics, &baseline_ready.topics])?;

@@ -486,8 +486,19 @@ pub async fn run_dataset_demo(cfg: &DatasetDemoConfig) -> Result<DatasetDemoOutc
         }
         collectors.push(task);
     }
-    // Let the estimators' writers discover the collectors' readers.
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    // The estimators' writers must have matched the collectors' readers (discovery is not
+    // symmetric, and slam/associations goes only to matched readers).
+    for e in estimators.iter_mut() {
+        let matched = e.node.progress.wait_for(|p| p.associations_readers > 0);
+        if !matches!(
+            tokio::time::timeout(setup_timeout, matched).await,
+            Ok(Ok(_))
+        ) {
+            let why = format!("{}'s slam/associations never matched its collector", e.name);
+            stop_all(estimators);
+            return Err(setup(why));
+        }
+    }
 
     let mut params = SimNodeParams {
         speed: cfg.speed,

@@ -154,6 +154,10 @@ pub struct SlamProgress {
     pub counters: Counters,
     /// Stamp of the last `slam/state` published (ns).
     pub published_state_ns: Option<i64>,
+    /// Readers the `slam/associations` writer has matched. It publishes only while it has
+    /// one, and a reader matched later misses the scans before (the topic is volatile), so
+    /// a collector that needs every scan waits for this before the data flows.
+    pub associations_readers: usize,
 }
 
 /// Returned by [`run_slam_node`](super::run_slam_node) at shutdown.

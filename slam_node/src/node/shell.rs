@@ -300,6 +300,7 @@ impl Shell<'_> {
                 landmarks: self.core.filter.landmark_count(),
                 counters: self.core.counters.clone(),
                 published_state_ns: self.published_state_ns,
+                associations_readers: self.node.subscription_count(&self.topics.associations),
                 ..self.base_progress.clone()
             };
             tx.send_replace(p);
