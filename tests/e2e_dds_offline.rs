@@ -209,11 +209,11 @@ fn assert_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
-async fn a_mounted_sensor_over_tf_static_equals_the_offline_run() {
+async fn a_mounted_sensor_equals_the_offline_run() {
     // The camera sits 0.3 m ahead and 0.1 m right of the robot's origin, turned 0.4 rad
-    // left: the simulator stamps its detections in `camera_link` and puts base_link →
-    // camera_link on /tf_static; the slam nodes compose the mount from the TF buffer, the
-    // offline runner takes it from the filter section.
+    // left: the simulator measures from it, sends the mount as `sensor_pose_on_robot` and
+    // puts base_link → camera_link on /tf_static; the offline runner takes the mount from
+    // the filter section.
     require_private_netns();
     let mut cfg = DemoConfig::new("lab_yard", 178).unwrap();
     let mount = sim_node::config::SensorMount {
@@ -231,8 +231,8 @@ async fn a_mounted_sensor_over_tf_static_equals_the_offline_run() {
     let scenario = cfg.scenario.clone();
     let outcome = demo(cfg).await;
     assert!(outcome.exact(), "every estimate arrived: {:?}", outcome.sim);
-    // The slam nodes rebuild the mount's yaw from the quaternion on /tf_static, which
-    // rounds in the last bits: the same run to 1e-9, not bit for bit.
+    // The slam nodes rebuild the mount's yaw from the message's quaternion, which rounds
+    // in the last bits: the same run to 1e-9, not bit for bit.
     let offline_report = offline_scenario(&scenario, 7).0;
     assert_close(
         &serde_json::from_str(&outcome.report.to_json()).unwrap(),

@@ -53,8 +53,8 @@ pub struct Frames {
     /// Robot frame (`base_link`), also the frame of the detections of a sensor at the
     /// robot's origin.
     pub base_link: String,
-    /// Frame of a mounted sensor (`camera_link`): its detections are stamped in it, and
-    /// `base_link` → it goes on `/tf_static`.
+    /// Frame of a mounted sensor (`camera_link`): `base_link` → it goes on `/tf_static` (the
+    /// detections carry the mount as `sensor_pose_on_robot`).
     pub sensor: String,
 }
 
@@ -176,9 +176,9 @@ pub fn odometry_msg(
     }
 }
 
-/// `mrpt_msgs/ObservationRangeBearing` for one scan with an identity
-/// `sensor_pose_on_robot`: in `base_link` for a sensor at the robot origin, in the sensor's
-/// own frame for a mounted one (its pose is on `/tf_static`, [`sensor_tf_static_msg`]).
+/// `mrpt_msgs/ObservationRangeBearing` for one scan in `base_link`, with the mount as
+/// `sensor_pose_on_robot` (identity for a sensor at the robot origin; a mounted one's pose
+/// is on `/tf_static` as well, [`sensor_tf_static_msg`]).
 /// Range, `yaw` = bearing, pitch 0, `id` or −1 when withheld; sensor limits and noise from
 /// the configuration.
 pub fn detections_msg(
@@ -194,8 +194,11 @@ pub fn detections_msg(
         [sensor.min_range_m, sensor.max_range_m],
         sensor.noise_std,
     );
+    // A mounted sensor's pose travels in the message (mrpt's convention), so a consumer
+    // needs no transform that might not have arrived yet; /tf_static has it too.
     if !sensor.mount.is_identity() {
-        m.header.frame_id = frames.sensor.clone();
+        let mt = &sensor.mount;
+        m.sensor_pose_on_robot = Pose::from_xy_yaw(mt.x_m, mt.y_m, mt.yaw_rad);
     }
     m
 }

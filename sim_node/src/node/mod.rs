@@ -20,7 +20,7 @@
 //! | topic | type | QoS | content |
 //! |---|---|---|---|
 //! | `odom` | `nav_msgs/Odometry` | reliable, volatile, keep last `qos_depth` | `odom` → `base_link`; pose = dead reckoning of the noisy odometry (3×3 covariance in the x, y, yaw slots); twist = measured `v` (linear.x) and `ω` (angular.z), covariance `σ_v²`, `σ_ω²`. One message per step, plus one at t = 0 (zero twist) |
-//! | `landmark_detections` | `mrpt_msgs/ObservationRangeBearing` | reliable, volatile, keep last `qos_depth` | frame `base_link` (`frames.sensor` for a mounted sensor), identity `sensor_pose_on_robot`, sensor range limits and noise σ from the scenario; `sensed_data` = {range, yaw = bearing, pitch 0, id or −1}. Published after the step's `odom`, same stamp |
+//! | `landmark_detections` | `mrpt_msgs/ObservationRangeBearing` | reliable, volatile, keep last `qos_depth` | frame `base_link`, `sensor_pose_on_robot` = the scenario's sensor mount (identity by default), sensor range limits and noise σ from the scenario; `sensed_data` = {range, yaw = bearing, pitch 0, id or −1}. Published after the step's `odom`, same stamp |
 //! | `ground_truth/pose` | `geometry_msgs/PoseStamped` | reliable, volatile, keep last `qos_depth` | true pose in `map` |
 //! | `ground_truth/landmarks` | `visualization_msgs/MarkerArray` | reliable, transient local, keep last 1 | true landmarks: one `SPHERE_LIST` + one label each, in `map` |
 //! | `/tf` | `tf2_msgs/TFMessage` | reliable, volatile, keep last 100 (tf2_ros) | `odom` → `base_link` (dead reckoning) |

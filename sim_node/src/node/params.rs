@@ -18,8 +18,8 @@ pub struct FrameParams {
     pub odom: String,
     /// Robot frame; also the frame of the detections of a sensor at the robot's origin.
     pub base_link: String,
-    /// Frame of a mounted sensor (`sensor.mount` in the scenario): its detections are in
-    /// it, and `base_link` → it is published on `/tf_static`.
+    /// Frame of a mounted sensor (`sensor.mount` in the scenario): `base_link` → it is
+    /// published on `/tf_static`.
     pub sensor: String,
 }
 
