@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import (CONFIG_DIR, Launcher, RosPeer, known_issue, new_domain, qos_clock,
+from conftest import (CONFIG_DIR, STRICT, Launcher, RosPeer, known_issue, new_domain, qos_clock,
                       qos_latched, qos_reliable, wait_until)
 from cyclone_peer import CyclonePeer
 from cyclone_types import PoseWithCovarianceStamped as CycPose
@@ -30,6 +30,8 @@ from geometry import (POSE_XY_YAW, POSE_Z_ROLL_PITCH, Transform, asymmetry, is_p
                       stamp_ns, tilt_of, yaw_of)
 
 NS = "/robot1"
+# This test's own rclpy node (it only subscribes).
+OBSERVER_NODES = ("interop_observer",)
 DETECTIONS = f"{NS}/sensors/landmarks"
 SCENARIO = "lab_yard"
 SPEED = 4.0
@@ -85,7 +87,7 @@ class PairRun:
         self.truth_landmarks = {lm["id"]: (lm["x_m"], lm["y_m"]) for lm in sim["landmarks"]}
         self.domain = new_domain()
         self.launcher = Launcher(self.domain, tmp_dir)
-        self.peer = RosPeer(self.domain, "interop_observer")
+        self.peer = RosPeer(self.domain, OBSERVER_NODES[0])
         self.cyclone = CyclonePeer(self.domain)
         self.rec = {}
         for topic, (_, path) in T.items():
@@ -140,7 +142,7 @@ class PairRun:
                    and self._latest(f"{NS}/slam/path") >= self.final_ns, 15,
                    "slam/state, slam/path and evaluation at the final stamp", poll=0.1,
                    on_timeout=self.describe)
-        if self.graph is None:  # not every node was seen during the run
+        if self.graph is None or self.nodes is None:  # not every node was seen during the run
             self._snapshot(force=True)
         self.graph_after = self.peer.topic_types()
 
@@ -151,13 +153,16 @@ class PairRun:
             if n not in self.node_seen and (n, NS) in names:
                 self.node_seen[n] = time.monotonic() - self.t_sim
         done = len(self.rec[f"{NS}/odom"])
-        if self.graph is None and (force or (done >= self.steps // 4
-                                             and len(self.node_seen) == 3)):
+        # The topics, their types and the echo subscribers a quarter into the run, while
+        # every node is up. They depend on the endpoints only, not on which node owns them.
+        if self.graph is None and (force or done >= self.steps // 4):
             self.graph = self.peer.topic_types()
-            self.publishers = {t: node.get_publishers_info_by_topic(t) for t in self.graph}
-            self.nodes = set(node.get_node_names_and_namespaces())
             self.echo = self._echo_all()
             self._late_map_mid_run()
+        # Who publishes what, once rclpy knows every node (or at the end of the run).
+        if self.graph is not None and self.nodes is None and (force or len(self.node_seen) == 3):
+            self.publishers = {t: node.get_publishers_info_by_topic(t) for t in self.graph}
+            self.nodes = set(node.get_node_names_and_namespaces())
         return True
 
     def _late_map_mid_run(self):
@@ -182,9 +187,12 @@ class PairRun:
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
         echo = {}
+        node = self.peer.node
         for topic, types in self.graph.items():
-            infos = [i for i in self.publishers.get(topic, [])
-                     if i.node_name in ("sim_node", "slam_node", "evaluator")]
+            # Every publisher but this test's own nodes: rclpy can list one of ours under
+            # _CREATED_BY_BARE_DDS_APP_ while its node information is still on the way.
+            infos = [i for i in node.get_publishers_info_by_topic(topic)
+                     if i.node_name not in OBSERVER_NODES]
             if not infos or len(types) != 1:
                 continue
             pkg, _, name = types[0].split("/")
@@ -280,6 +288,11 @@ def test_clock_has_only_the_clock_type(run):
 
 def test_publishers_are_our_nodes(run):
     """The publishers of each output are the expected nodes, with the standard type."""
+    never = sorted({"slam_node", "sim_node", "evaluator"} - set(run.node_seen))
+    if never and not STRICT:
+        # Without a node's information rclpy cannot name its publishers: that is the known
+        # issue test_nodes_visible_within_2_s reports, not a wrong publisher.
+        pytest.xfail(f"known interop issue: rclpy never learnt the nodes {never} during the run")
     expect = {
         f"{NS}/odom": {"sim_node"}, DETECTIONS: {"sim_node"},
         f"{NS}/ground_truth/pose": {"sim_node"}, f"{NS}/ground_truth/landmarks": {"sim_node"},
