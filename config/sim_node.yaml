@@ -12,6 +12,7 @@ sim_node:
     speed: 1.0               # simulated s per wall-clock s; 1.0 = real time, 0 = as fast as possible
     use_sim_time: false      # accepted for launch files; the simulator is the clock source
     publish_clock: true      # publish /clock (rosgraph_msgs/Clock) in simulated time
+    start_paused: false      # hold after the time origin until ~/step or ~/resume
     frames:
       map: map
       odom: odom

@@ -91,6 +91,14 @@ pub struct DemoArgs {
     /// estimator on it with `ekf-slam run SCENARIO --bag DIR`.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
+    /// Serve the lab page on http://127.0.0.1:PORT while the demo runs: the simulator
+    /// starts paused and the page plays, pauses and steps it; the page stays up after the
+    /// run until Ctrl-C.
+    #[arg(long)]
+    pub web: bool,
+    /// Port of `--web` (0 = any free port, printed at start).
+    #[arg(long, default_value_t = crate::web::DEFAULT_PORT, requires = "web")]
+    pub port: u16,
 }
 
 /// What [`run_demo`] runs.
@@ -117,6 +125,12 @@ pub struct DemoConfig {
     pub timeout: Duration,
     /// Record every topic into this bag directory (the demo's `record` module).
     pub record: Option<PathBuf>,
+    /// Hold the simulator after its time origin until `~/step` or `~/resume` (a viewer
+    /// drives it).
+    pub start_paused: bool,
+    /// Subscribers of `odom` and `landmark_detections` besides the estimators and the
+    /// recorder that the simulator waits for (a viewer).
+    pub extra_subscribers: u64,
 }
 
 impl DemoConfig {
@@ -143,6 +157,8 @@ impl DemoConfig {
             log_level: LogLevel::Warn,
             timeout: Duration::from_secs(600),
             record: None,
+            start_paused: false,
+            extra_subscribers: 0,
         })
     }
 }
@@ -462,8 +478,9 @@ pub async fn run_demo(
         scenario: cfg.node_scenario.source.clone(),
         seed: i64::try_from(cfg.seed).map_err(|_| DemoError::Setup("seed too large".into()))?,
         speed: cfg.speed,
-        // Both estimators, and the recorder.
-        min_subscribers: if recorder.is_some() { 3 } else { 2 },
+        // Both estimators, the recorder and a viewer.
+        min_subscribers: if recorder.is_some() { 3 } else { 2 } + cfg.extra_subscribers,
+        start_paused: cfg.start_paused,
         exit_when_done: true,
         linger_s: 0.2,
         evaluate: false,
@@ -666,6 +683,24 @@ pub fn demo_domain(arg: Option<u16>) -> Result<u16, DemoError> {
     }
 }
 
+/// What the demo's view attaches to: the default topics, `/sim_node`, the run's step length
+/// and step count, a simulator that starts paused.
+fn web_bridge_config(cfg: &DemoConfig) -> anyhow::Result<crate::web::bridge::BridgeConfig> {
+    let sim = sim_node::Simulator::new(&cfg.node_scenario.simulation, cfg.seed)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(crate::web::bridge::BridgeConfig {
+        topics: crate::web::bridge::Topics::in_namespace("/"),
+        sim_node: "/sim_node".into(),
+        dt_s: Some(cfg.node_scenario.simulation.dt_s),
+        total_steps: Some(sim.total_steps()),
+        start_paused: Some(cfg.start_paused),
+        source: format!(
+            "ekf-slam demo {} (seed {}), domain {} (loopback only)",
+            cfg.scenario.name, cfg.seed, cfg.domain_id
+        ),
+    })
+}
+
 /// One progress line.
 pub fn progress_line(p: &DemoProgress) -> String {
     let est = |e: &EvalProgress| match e.last_row {
@@ -701,6 +736,12 @@ pub fn main(args: DemoArgs) -> anyhow::Result<()> {
         );
     }
     let domain = demo_domain(args.domain)?;
+    if args.web && (!args.more.is_empty() || dataset::dataset_scenario_path(&args.scenario)?.is_some()) {
+        anyhow::bail!(
+            "--web views a simulated scenario (it drives the simulator's pause/step gate); \
+             for a dataset replay run `ekf-slam view` next to the demo"
+        );
+    }
     if !args.more.is_empty() {
         let mut paths = Vec::new();
         for a in std::iter::once(&args.scenario).chain(&args.more) {
@@ -719,6 +760,12 @@ pub fn main(args: DemoArgs) -> anyhow::Result<()> {
     }
     cfg.speed = args.speed;
     cfg.record = args.record.clone();
+    if args.web {
+        // The page walks through the run from its start, at the user's pace.
+        cfg.start_paused = true;
+        cfg.extra_subscribers = 1;
+        cfg.timeout = Duration::from_secs(7 * 24 * 3600);
+    }
     cfg.rosout = true;
     cfg.log_level = if args.verbose {
         LogLevel::Info
@@ -773,13 +820,37 @@ pub fn main(args: DemoArgs) -> anyhow::Result<()> {
             }
         }
     };
+    let web_view = |signals| {
+        let cfg = &cfg;
+        async move {
+            if !args.web {
+                return anyhow::Ok((signals, None));
+            }
+            let view = crate::web::WebView::start(
+                args.port,
+                ros_runtime::ContextSettings::localhost(cfg.domain_id),
+                web_bridge_config(cfg)?,
+            )
+            .await?;
+            eprintln!(
+                "ekf-slam demo: the lab view is at {} — the simulator waits for the page's \
+                 Play or Step",
+                view.url
+            );
+            Ok((signals, Some(view)))
+        }
+    };
     let outcome = runtime.block_on(async {
-        let mut signals = runtime::ShutdownSignal::install()?;
-        let stop = async move {
-            signals.wait().await;
-        };
-        anyhow::Ok(run_demo(&cfg, on_progress, stop).await?)
+        let signals = crate::web::signal_counter()?;
+        let (signals, view) = web_view(signals).await?;
+        let stop = crate::web::signal_after(signals.clone(), 0);
+        let r = run_demo(&cfg, on_progress, stop).await;
+        anyhow::Ok((r, view, signals))
     });
+    let (outcome, view, signals) = match outcome {
+        Ok((r, view, signals)) => (r.map_err(anyhow::Error::from), view, Some(signals)),
+        Err(e) => (Err(e), None, None),
+    };
     if tty && !quiet {
         eprintln!();
     }
@@ -820,6 +891,18 @@ pub fn main(args: DemoArgs) -> anyhow::Result<()> {
             outcome.slam_nodes[0].counters.dropped_total(),
             outcome.slam_nodes[1].counters.dropped_total()
         );
+    }
+    if let (Some(view), Some(signals)) = (view, signals) {
+        let _ = std::io::stdout().flush();
+        eprintln!(
+            "ekf-slam demo: the run is over; the lab view stays at {} until Ctrl-C",
+            view.url
+        );
+        runtime.block_on(async {
+            let seen = *signals.borrow();
+            crate::web::signal_after(signals, seen).await;
+            view.stop().await
+        })?;
     }
     Ok(())
 }

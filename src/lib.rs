@@ -20,6 +20,8 @@
 //! * [`calibrate`] — noise calibration on a dataset by maximum likelihood of the
 //!   innovations;
 //! * [`demo`] — `ekf-slam demo`: the ROS 2 nodes in one process over DDS;
+//! * [`web`] — `ekf-slam view` and `demo --web`: the lab page live in a browser, fed over
+//!   DDS;
 //! * [`stress`] — `ekf-slam stress`: seeded random cases judged for panics, NaN, a
 //!   covariance that is not PSD, and divergence.
 //!
@@ -45,3 +47,4 @@ pub mod reports;
 pub mod runner;
 pub mod scenario;
 pub mod stress;
+pub mod web;

@@ -35,6 +35,9 @@ enum Command {
     BearingOnly(ekf_slam::reports::bearing_only::BearingOnlyArgs),
     /// Run the simulator, EKF-SLAM and the baseline as ROS 2 nodes over DDS (loopback).
     Demo(ekf_slam::demo::DemoArgs),
+    /// Serve the lab page on 127.0.0.1, live from a running slam_node (and sim_node,
+    /// whose pause/step gate the page then drives) over DDS.
+    View(ekf_slam::web::ViewArgs),
     /// Publish a rosbag2 bag's topics over DDS (loopback), like `ros2 bag play`.
     Play(bag_cmd::PlayArgs),
     /// Write a dataset scenario's robot log as a rosbag2 bag (MCAP): the messages the
@@ -61,6 +64,7 @@ fn main() -> anyhow::Result<()> {
         Command::Experiments(args) => cli::experiments(args),
         Command::Bench(args) => cli::bench(args),
         Command::Demo(args) => ekf_slam::demo::main(args),
+        Command::View(args) => ekf_slam::web::main(args),
         Command::Play(args) => bag_cmd::play(args),
         Command::ExportBag(args) => cli_dataset::export_bag(args),
         Command::Stress(args) => stress_cmd::stress(args),

@@ -29,6 +29,7 @@ Parameters (ROS 2 YAML `sim_node: ros__parameters:`, e.g. config/sim_node.yaml, 
   seed                -1 = the scenario's seed                               [-1]
   speed               simulated s per wall s; 0 = as fast as possible        [1.0]
   publish_clock       publish /clock (rosgraph_msgs/Clock)                   [true]
+  start_paused        hold after the time origin until ~/step or ~/resume    [false]
   frames.map/.odom/.base_link                                                [map/odom/base_link]
   qos_depth           history of the reliable sensor topics                  [1000]
   min_subscribers     wait for this many on odom and landmark_detections     [1]

@@ -116,6 +116,11 @@ pub struct SimNodeParams {
     pub speed: f64,
     /// Publish `/clock` (`rosgraph_msgs/Clock`, simulated time) for `use_sim_time` nodes.
     pub publish_clock: bool,
+    /// Start paused, as if `~/pause` had been called before the first step: the time
+    /// origin (step 0) goes out, then nothing until `~/step` or `~/resume`. A viewer that
+    /// walks through a run from its start needs this, since a call made after the start
+    /// would race the first steps.
+    pub start_paused: bool,
     /// Frame names.
     pub frames: FrameParams,
     /// History depth of the reliable `odom`, `landmark_detections` and
@@ -147,6 +152,7 @@ impl Default for SimNodeParams {
             seed: -1,
             speed: 1.0,
             publish_clock: true,
+            start_paused: false,
             frames: FrameParams::default(),
             qos_depth: 1000,
             min_subscribers: 1,

@@ -328,7 +328,7 @@ fn build(
         depth,
         |m: &SlamState| m.header.stamp.to_nanos(),
     )?;
-    let services = StepServices::create(node, args)?;
+    let services = StepServices::create(node, args, params.start_paused)?;
     Ok(Io {
         odom,
         detections,

@@ -28,6 +28,14 @@ pub(in crate::node) struct StepGate {
 }
 
 impl StepGate {
+    /// A gate that runs, or one paused since `now` (parameter `start_paused`).
+    pub(in crate::node) fn new(paused: bool, now: Instant) -> StepGate {
+        StepGate {
+            paused_since: paused.then_some(now),
+            ..StepGate::default()
+        }
+    }
+
     /// Pauses before the next phase.
     pub(in crate::node) fn pause(&mut self, now: Instant) -> Result<String, String> {
         if self.paused_since.is_some() {
@@ -95,12 +103,14 @@ impl StepServices {
     pub(in crate::node) fn create(
         node: &mut ros2_client::Node,
         args: &RosArgs,
+        start_paused: bool,
     ) -> Result<StepServices, RuntimeError> {
+        let gate = StepGate::new(start_paused, Instant::now());
         Ok(StepServices {
             pause: pubsub::create_server::<Trigger>(node, args, "~/pause")?,
             resume: pubsub::create_server::<Trigger>(node, args, "~/resume")?,
             step: pubsub::create_server::<Trigger>(node, args, "~/step")?,
-            gate: StepGate::default(),
+            gate,
         })
     }
 

@@ -43,3 +43,18 @@ fn resume_goes_on_and_the_pacing_skips_the_pause() {
         Duration::from_secs(4)
     );
 }
+
+#[test]
+fn a_gate_started_paused_holds_until_a_step_or_resume() {
+    let t0 = Instant::now();
+    let mut g = StepGate::new(true, t0);
+    assert!(!g.admit());
+    assert!(g.pause(t0).unwrap_err().contains("already paused"));
+    g.step().unwrap();
+    assert!(g.admit());
+    assert!(!g.admit());
+    g.resume(t0 + Duration::from_millis(5)).unwrap();
+    assert!(g.admit());
+    assert_eq!(g.paused_total(t0 + Duration::from_secs(1)), Duration::from_millis(5));
+    assert!(StepGate::new(false, t0).admit());
+}
