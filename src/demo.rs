@@ -693,6 +693,7 @@ fn web_bridge_config(cfg: &DemoConfig) -> anyhow::Result<crate::web::bridge::Bri
         sim_node: "/sim_node".into(),
         dt_s: Some(cfg.node_scenario.simulation.dt_s),
         total_steps: Some(sim.total_steps()),
+        sensor_range_m: Some(cfg.node_scenario.simulation.sensor.max_range_m),
         start_paused: Some(cfg.start_paused),
         source: format!(
             "ekf-slam demo {} (seed {}), domain {} (loopback only)",

@@ -153,6 +153,7 @@ pub fn main(args: ViewArgs) -> anyhow::Result<()> {
             sim_node: args.sim_node.clone(),
             dt_s: None,
             total_steps: None,
+            sensor_range_m: None,
             start_paused: None,
             source: format!(
                 "attached to {} on domain {}{}",

@@ -46,8 +46,11 @@ WHEELS=(
 # The interop test suite (tests/interop, run by scripts/interop/run_suite.sh): pytest, the
 # Eclipse Cyclone DDS Python binding as a second, non-Fast-DDS peer, and two independent
 # rosbag2 / MCAP implementations that read and write our bags (test_bags.py), and colcon
-# with its ROS package support, which builds the ament package ros2/ekf_slam (test_package.py).
-TEST_WHEELS=(pytest cyclonedds rosbags mcap mcap-ros2-support colcon-core colcon-ros colcon-cmake)
+# with its ROS package support, which builds the ament package ros2/ekf_slam (test_package.py),
+# and a WebSocket client that drives headless Chromium over the DevTools protocol
+# (test_web_view.py).
+TEST_WHEELS=(pytest cyclonedds rosbags mcap mcap-ros2-support colcon-core colcon-ros colcon-cmake
+  websocket-client)
 CONSTRAINTS=$HERE/constraints.txt   # pinned versions, so that vectors are reproducible
 
 hash_of() { cat "$@" | sha256sum | cut -d' ' -f1; }

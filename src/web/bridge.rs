@@ -82,6 +82,8 @@ pub struct BridgeConfig {
     pub dt_s: Option<f64>,
     /// Steps of the run, when known.
     pub total_steps: Option<u64>,
+    /// Sensing radius, m, when known (else from the detections messages).
+    pub sensor_range_m: Option<f64>,
     /// Whether the simulator starts paused, when known.
     pub start_paused: Option<bool>,
     /// Shown on the page: where the view is attached.
@@ -207,6 +209,9 @@ async fn serve(
     let node = &*node;
 
     let mut model = ViewModel::new(cfg.dt_s, cfg.total_steps, cfg.source.clone());
+    if let Some(r) = cfg.sensor_range_m {
+        model.set_sensor_range(r);
+    }
     let mut controls = Controls {
         paused: cfg.start_paused,
         ..Controls::default()

@@ -314,6 +314,14 @@ impl ViewModel {
         }
     }
 
+    /// The sensing radius, m, when the caller knows it before the first scan states it.
+    pub fn set_sensor_range(&mut self, max_range_m: f64) {
+        if max_range_m.is_finite() && max_range_m > 0.0 {
+            self.frame.sensor.max_range_m = max_range_m;
+            self.changed = true;
+        }
+    }
+
     /// The step length, s: given, or the smallest gap between pose stamps seen so far.
     pub fn dt_s(&self) -> Option<f64> {
         self.dt_s
