@@ -737,7 +737,9 @@ pub fn main(args: DemoArgs) -> anyhow::Result<()> {
         );
     }
     let domain = demo_domain(args.domain)?;
-    if args.web && (!args.more.is_empty() || dataset::dataset_scenario_path(&args.scenario)?.is_some()) {
+    if args.web
+        && (!args.more.is_empty() || dataset::dataset_scenario_path(&args.scenario)?.is_some())
+    {
         anyhow::bail!(
             "--web views a simulated scenario (it drives the simulator's pause/step gate); \
              for a dataset replay run `ekf-slam view` next to the demo"

@@ -66,9 +66,7 @@ impl WebView {
         cfg: BridgeConfig,
     ) -> anyhow::Result<WebView> {
         let listener = server::bind(port).await?;
-        let addr = listener
-            .local_addr()
-            .context("the web server's address")?;
+        let addr = listener.local_addr().context("the web server's address")?;
         let context = ros_runtime::make_context(&settings)?;
         let (link, ends) = bridge::link();
         let (stop, stop_rx) = watch::channel(false);

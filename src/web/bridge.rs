@@ -23,8 +23,8 @@ use ros2_client::{Client, Context, Node, NodeOptions, ServiceMapping};
 use ros_runtime::{names::to_ros2_name, pubsub, qos, shutdown, NodeIdentity, RuntimeError};
 use tokio::sync::{mpsc, watch};
 
-use super::frame::{Controls, ViewModel};
-use super::play::{parse_step_response, Command, Player};
+use super::frame::ViewModel;
+use super::play::{Command, GateClient, Service};
 
 /// How often frames go out at most.
 const FRAME_PERIOD: Duration = Duration::from_millis(50);
@@ -129,8 +129,8 @@ pub fn link() -> (BridgeLink, BridgeEnds) {
 
 type TriggerClient = Client<TriggerRequest, TriggerResponse>;
 
-/// A finished service call: which, and the answer or why there is none.
-type CallResult = (Command, Result<TriggerResponse, String>);
+/// A finished service call: `(success, message)`, or why there is none.
+type CallResult = Result<(bool, String), String>;
 
 fn create_client(node: &mut Node, service: &str) -> Result<TriggerClient, RuntimeError> {
     let name = to_ros2_name(service)?;
@@ -183,15 +183,17 @@ async fn serve(
         &t.state,
         &qos::transient_local(1),
     )?;
-    let poses = pubsub::create_subscription_absolute::<PoseWithCovarianceStamped>(
-        node, &t.pose, &deep,
-    )?;
+    let poses =
+        pubsub::create_subscription_absolute::<PoseWithCovarianceStamped>(node, &t.pose, &deep)?;
     let updates = pubsub::create_subscription_absolute::<UpdateDetails>(node, &t.update, &deep)?;
     let evaluations =
         pubsub::create_subscription_absolute::<EvaluationState>(node, &t.evaluation, &deep)?;
     let odoms = pubsub::create_subscription_absolute::<Odometry>(node, &t.odom, &deep)?;
-    let detections =
-        pubsub::create_subscription_absolute::<ObservationRangeBearing>(node, &t.detections, &deep)?;
+    let detections = pubsub::create_subscription_absolute::<ObservationRangeBearing>(
+        node,
+        &t.detections,
+        &deep,
+    )?;
     let truth_poses =
         pubsub::create_subscription_absolute::<PoseStamped>(node, &t.truth_pose, &deep)?;
     let truth_landmarks = pubsub::create_subscription_absolute::<MarkerArray>(
@@ -200,7 +202,8 @@ async fn serve(
         &qos::latched(),
     )?;
     let sim = cfg.sim_node.trim_end_matches('/');
-    let client = |node: &mut Node, s: &str| create_client(node, &format!("{sim}/{s}")).map(Arc::new);
+    let client =
+        |node: &mut Node, s: &str| create_client(node, &format!("{sim}/{s}")).map(Arc::new);
     let (pause, resume, step) = (
         client(node, "pause")?,
         client(node, "resume")?,
@@ -212,29 +215,21 @@ async fn serve(
     if let Some(r) = cfg.sensor_range_m {
         model.set_sensor_range(r);
     }
-    let mut controls = Controls {
-        paused: cfg.start_paused,
-        ..Controls::default()
-    };
+    let mut gate = GateClient::new(cfg.start_paused);
     let BridgeEnds {
         frames,
         mut commands,
         viewers,
     } = ends;
     let (done_tx, mut done_rx) = mpsc::channel::<CallResult>(8);
-    let mut in_flight = false;
-    let mut player: Option<Player> = None;
-    // A pause the view's play needs before its first step.
-    let mut play_after_pause: Option<f64> = None;
-
-    let call = |which: Command, in_flight: &mut bool| {
+    let call = |which: Option<Service>| {
+        let Some(which) = which else { return };
         let c = match which {
-            Command::Pause => pause.clone(),
-            Command::Resume => resume.clone(),
-            Command::Step | Command::Play { .. } => step.clone(),
+            Service::Pause => pause.clone(),
+            Service::Resume => resume.clone(),
+            Service::Step => step.clone(),
         };
         let tx = done_tx.clone();
-        *in_flight = true;
         tokio::spawn(async move {
             let r = tokio::time::timeout(
                 CALL_TIMEOUT,
@@ -242,14 +237,14 @@ async fn serve(
             )
             .await;
             let r = match r {
-                Ok(Ok(resp)) => Ok(resp),
+                Ok(Ok(resp)) => Ok((resp.success, resp.message)),
                 Ok(Err(e)) => Err(format!("the call failed: {e:?}")),
                 Err(_) => Err(format!(
                     "no answer within {} s (has the simulator ended?)",
                     CALL_TIMEOUT.as_secs()
                 )),
             };
-            let _ = tx.send((which, r)).await;
+            let _ = tx.send(r).await;
         });
     };
 
@@ -277,71 +272,25 @@ async fn serve(
     loop {
         // The view's play: the next step goes when the previous one is answered and the
         // wall clock has caught up with it.
-        let now = Instant::now();
-        let ready = player.is_some() && !in_flight;
-        let wait_until = match player.as_ref().and_then(Player::next_due) {
-            Some(d) if ready && d > now => Some(d),
-            _ => None,
-        };
-        let step_now = ready && wait_until.is_none();
+        let step_now = gate.play_ready(Instant::now());
+        let due = gate.play_due();
         let play_timer = async {
-            match wait_until {
-                Some(d) => tokio::time::sleep_until(d.into()).await,
-                None => std::future::pending().await,
+            match due {
+                Some(d) if !step_now => tokio::time::sleep_until(d.into()).await,
+                _ => std::future::pending().await,
             }
         };
         tokio::select! {
             biased;
             _ = &mut stop => break,
-            _ = step.wait_for_service(node), if !controls.available => {
-                controls.available = true;
-                if controls.status.is_empty() {
-                    controls.status = format!("attached to {sim}");
-                }
+            _ = step.wait_for_service(node), if !gate.controls.available => gate.attached(sim),
+            Some(r) = done_rx.recv() => {
+                let dt = model.dt_s().unwrap_or(0.1);
+                call(gate.answered(r, dt, Instant::now()));
             }
-            Some((which, r)) = done_rx.recv() => {
-                in_flight = false;
-                on_answer(which, r, &mut controls, &mut player, &mut play_after_pause, &model);
-            }
-            Some(cmd) = commands.recv() => {
-                if !controls.available {
-                    controls.status = format!("no simulator ({sim}/step not found): the controls do nothing");
-                } else if in_flight {
-                    controls.status = "busy: the previous call has not been answered".into();
-                } else {
-                    match cmd {
-                        Command::Play { speed } => {
-                            player = None;
-                            if controls.paused == Some(true) {
-                                player = Some(Player::new(speed));
-                            } else {
-                                play_after_pause = Some(speed);
-                                call(Command::Pause, &mut in_flight);
-                            }
-                        }
-                        Command::Step => {
-                            player = None;
-                            call(Command::Step, &mut in_flight);
-                        }
-                        Command::Pause => {
-                            let was_playing = player.take().is_some();
-                            if was_playing && controls.paused == Some(true) {
-                                controls.status = "paused".into();
-                            } else {
-                                call(Command::Pause, &mut in_flight);
-                            }
-                        }
-                        Command::Resume => {
-                            player = None;
-                            call(Command::Resume, &mut in_flight);
-                        }
-                    }
-                }
-            }
+            Some(cmd) = commands.recv() => call(gate.command(cmd)),
             _ = play_timer => {}
-            _ = async {}, if step_now => {
-                call(Command::Play { speed: player.as_ref().map_or(1.0, |p| p.speed) }, &mut in_flight);
-            }
+            _ = async {}, if step_now => call(gate.play_step(Instant::now())),
             Some(Ok((m, _))) = state_stream.next() => model.on_state(&m),
             Some(Ok((m, _))) = pose_stream.next() => model.on_pose(&m),
             Some(Ok((m, _))) = update_stream.next() => model.on_update(&m),
@@ -351,8 +300,7 @@ async fn serve(
             Some(Ok((m, _))) = truth_stream.next() => model.on_truth_pose(&m),
             Some(Ok((m, _))) = truth_lm_stream.next() => model.on_truth_landmarks(&m),
             _ = tick.tick() => {
-                controls.playing = player.as_ref().map(|p| p.speed);
-                model.set_controls(controls.clone());
+                model.set_controls(gate.controls.clone());
                 model.set_viewers(viewers.load(Ordering::Relaxed));
                 if model.changed() {
                     let f = model.take_frame();
@@ -365,54 +313,4 @@ async fn serve(
         }
     }
     Ok(())
-}
-
-fn on_answer(
-    which: Command,
-    r: Result<TriggerResponse, String>,
-    controls: &mut Controls,
-    player: &mut Option<Player>,
-    play_after_pause: &mut Option<f64>,
-    model: &ViewModel,
-) {
-    let resp = match r {
-        Ok(resp) => resp,
-        Err(e) => {
-            *player = None;
-            *play_after_pause = None;
-            controls.status = e;
-            return;
-        }
-    };
-    controls.status = resp.message.clone();
-    match which {
-        Command::Pause => {
-            // "already paused" is a refusal that still tells the state.
-            if resp.success || resp.message.contains("already paused") {
-                controls.paused = Some(true);
-                if let Some(speed) = play_after_pause.take() {
-                    *player = Some(Player::new(speed));
-                }
-            }
-        }
-        Command::Resume => {
-            if resp.success || resp.message.contains("not paused") {
-                controls.paused = Some(false);
-            }
-        }
-        Command::Step | Command::Play { .. } => {
-            if !resp.success {
-                if resp.message.contains("not paused") {
-                    controls.paused = Some(false);
-                }
-                *player = None;
-                return;
-            }
-            controls.paused = Some(true);
-            if let (Some(p), Some((phase, t))) = (player.as_mut(), parse_step_response(&resp.message)) {
-                let dt = model.dt_s().unwrap_or(0.1);
-                p.published(phase, t, dt, Instant::now());
-            }
-        }
-    }
 }

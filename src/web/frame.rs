@@ -550,12 +550,10 @@ impl ViewModel {
         let truth = self.frame.truth.as_ref();
         let (pose, from_truth) = match (truth.and_then(|tr| tr.pose), truth) {
             (Some(p), Some(tr)) if at(tr.stamp_s) => (p, true),
-            _ if at(self.frame.belief.stamp_s) && truth.is_none() => {
-                match self.frame.belief.pose {
-                    Some(p) => (p, false),
-                    None => return sensor,
-                }
-            }
+            _ if at(self.frame.belief.stamp_s) && truth.is_none() => match self.frame.belief.pose {
+                Some(p) => (p, false),
+                None => return sensor,
+            },
             _ => return sensor,
         };
         let mount = &m.sensor_pose_on_robot;

@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 
 use serde::Deserialize;
 
+use super::frame::Controls;
+
 /// A page's request.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(tag = "cmd", rename_all = "snake_case")]
@@ -102,6 +104,189 @@ impl Player {
         };
         let target = (t + lead - t0) / self.speed;
         self.next_due = Some(wall0 + Duration::from_secs_f64(target.max(0.0)));
+    }
+}
+
+/// A simulator service the view calls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Service {
+    /// `~/pause`.
+    Pause,
+    /// `~/resume`.
+    Resume,
+    /// `~/step`.
+    Step,
+}
+
+/// The view's side of the simulator's gate: what the pages asked for, what is being
+/// called, what the simulator answered. Plain state; the bridge makes the calls it asks
+/// for, one at a time.
+#[derive(Debug, Clone, Default)]
+pub struct GateClient {
+    /// What the page shows.
+    pub controls: Controls,
+    player: Option<Player>,
+    /// The view's play waits for this pause to be answered.
+    play_after_pause: Option<f64>,
+    in_flight: Option<Service>,
+    /// A command that came while a call was in flight (the latest wins).
+    pending: Option<Command>,
+}
+
+impl GateClient {
+    /// A client; `paused` when the simulator's state is known at the start.
+    pub fn new(paused: Option<bool>) -> GateClient {
+        GateClient {
+            controls: Controls {
+                paused,
+                ..Controls::default()
+            },
+            ..GateClient::default()
+        }
+    }
+
+    /// The simulator's services were found.
+    pub fn attached(&mut self, sim: &str) {
+        self.controls.available = true;
+        if self.controls.status.is_empty() {
+            self.controls.status = format!("attached to {sim}");
+        }
+    }
+
+    /// A page's command; returns the call to make now, if any.
+    pub fn command(&mut self, cmd: Command) -> Option<Service> {
+        if !self.controls.available {
+            self.controls.status =
+                "no simulator found: the controls do nothing while attached to a live robot".into();
+            return None;
+        }
+        // Stopping the view's own play needs no call, even while one is in flight.
+        if cmd == Command::Pause && self.player.take().is_some() {
+            self.play_after_pause = None;
+            if self.controls.paused == Some(true) {
+                self.controls.status = "paused".into();
+                self.sync();
+                return None;
+            }
+        }
+        if self.in_flight.is_some() {
+            self.pending = Some(cmd);
+            self.sync();
+            return None;
+        }
+        let call = match cmd {
+            Command::Play { speed } => {
+                self.player = None;
+                if self.controls.paused == Some(true) {
+                    self.player = Some(Player::new(speed));
+                    None
+                } else {
+                    self.play_after_pause = Some(speed);
+                    Some(Service::Pause)
+                }
+            }
+            Command::Step => {
+                self.player = None;
+                Some(Service::Step)
+            }
+            Command::Pause => Some(Service::Pause),
+            Command::Resume => {
+                self.player = None;
+                Some(Service::Resume)
+            }
+        };
+        self.in_flight = call;
+        self.sync();
+        call
+    }
+
+    /// The view's play wants a step now (`now` ≥ its due time); returns it once.
+    pub fn play_step(&mut self, now: Instant) -> Option<Service> {
+        let p = self.player.as_ref()?;
+        if self.in_flight.is_some() || p.next_due().is_some_and(|d| d > now) {
+            return None;
+        }
+        self.in_flight = Some(Service::Step);
+        Some(Service::Step)
+    }
+
+    /// When the view's play wants its next step (`None`: not playing, or waiting for an
+    /// answer).
+    pub fn play_due(&self) -> Option<Instant> {
+        if self.in_flight.is_some() {
+            return None;
+        }
+        self.player.as_ref().and_then(Player::next_due)
+    }
+
+    /// Whether the view's play could step at once.
+    pub fn play_ready(&self, now: Instant) -> bool {
+        self.in_flight.is_none()
+            && self
+                .player
+                .as_ref()
+                .is_some_and(|p| p.next_due().is_none_or(|d| d <= now))
+    }
+
+    /// The answer to the call in flight (`Err`: none came, or the call failed); `dt_s`
+    /// paces the play. Returns a call that a waiting command now needs.
+    pub fn answered(
+        &mut self,
+        result: Result<(bool, String), String>,
+        dt_s: f64,
+        now: Instant,
+    ) -> Option<Service> {
+        let Some(which) = self.in_flight.take() else {
+            return None;
+        };
+        match result {
+            Err(e) => {
+                self.player = None;
+                self.play_after_pause = None;
+                self.controls.status = e;
+            }
+            Ok((success, message)) => {
+                match which {
+                    Service::Pause => {
+                        // "already paused" is a refusal that still tells the state.
+                        if success || message.contains("already paused") {
+                            self.controls.paused = Some(true);
+                            if let Some(speed) = self.play_after_pause.take() {
+                                self.player = Some(Player::new(speed));
+                            }
+                        }
+                    }
+                    Service::Resume => {
+                        if success || message.contains("not paused") {
+                            self.controls.paused = Some(false);
+                        }
+                    }
+                    Service::Step => {
+                        if success {
+                            self.controls.paused = Some(true);
+                            if let (Some(p), Some((phase, t))) =
+                                (self.player.as_mut(), parse_step_response(&message))
+                            {
+                                p.published(phase, t, dt_s, now);
+                            }
+                        } else {
+                            if message.contains("not paused") {
+                                self.controls.paused = Some(false);
+                            }
+                            self.player = None;
+                        }
+                    }
+                }
+                self.controls.status = message;
+            }
+        }
+        let next = self.pending.take().and_then(|c| self.command(c));
+        self.sync();
+        next
+    }
+
+    fn sync(&mut self) {
+        self.controls.playing = self.player.as_ref().map(|p| p.speed);
     }
 }
 

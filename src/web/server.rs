@@ -66,7 +66,10 @@ pub async fn serve(
 ) -> Result<(), WebError> {
     let app = Router::new()
         .route("/", get(|| async { Html(INDEX_HTML) }))
-        .route("/app.js", get(|| async { asset("text/javascript", APP_JS) }))
+        .route(
+            "/app.js",
+            get(|| async { asset("text/javascript", APP_JS) }),
+        )
         .route("/style.css", get(|| async { asset("text/css", STYLE_CSS) }))
         .route("/frame.json", get(frame_json))
         .route("/ws", get(ws))

@@ -128,10 +128,7 @@ async fn a_page_beyond_the_limit_is_told_so() {
     }
     let (mut extra, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
     let reply: serde_json::Value = serde_json::from_str(&next_text(&mut extra).await).unwrap();
-    assert!(reply["error"]
-        .as_str()
-        .unwrap()
-        .contains("already open"));
+    assert!(reply["error"].as_str().unwrap().contains("already open"));
     drop(open);
     drop(ends);
 }

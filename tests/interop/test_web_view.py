@@ -98,11 +98,16 @@ class Browser:
         else:
             t = http_json(f"{self.base}/json/new?about:blank", method="PUT")
         p = Page(t["webSocketDebuggerUrl"])
+        p.target = t["id"]
         p.call("Page.enable")
         p.call("Emulation.setDeviceMetricsOverride", width=1400, height=980,
                deviceScaleFactor=1, mobile=False)
         p.call("Page.navigate", url=url)
         return p
+
+    def close_page(self, page):
+        page.close()
+        urllib.request.urlopen(f"{self.base}/json/close/{page.target}", timeout=5).read()
 
     def close(self):
         self.proc.terminate()
@@ -114,6 +119,7 @@ class Browser:
 
 
 READ = """(() => {
+  if (!document.getElementById('controls')) return {seq: null, controls: false, status: '', time: null, viewers: null};
   const v = (id) => { const d = document.getElementById(id).dataset.value; return d === undefined ? null : Number(d); };
   const f = window.__view && window.__view.last;
   return {
@@ -220,7 +226,8 @@ def test_lab_view_in_chromium_shows_the_runs_numbers(launcher, tmp_path):
         r2 = wait_until(lambda: (lambda r: r if r["seq"] and r["viewers"] == 2 else None)(other.eval(READ)),
                         30, "the second page")
         assert r2["time"] == first["time"] and r2["pos"] == first["pos"]
-        other.close()
+        browser.close_page(other)
+        wait_until(lambda: page.eval(READ)["viewers"] == 1, 10, "the closed page's slot to free")
 
         # Play at ×10 for a while, pause, and look again.
         page.eval("document.getElementById('speed').value = '10'")

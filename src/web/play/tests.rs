@@ -43,3 +43,92 @@ fn play_holds_each_phase_until_the_wall_clock_catches_up() {
     p.published(Phase::Prediction, 2.0, 0.25, now + Duration::from_secs(3));
     assert_eq!(p.next_due(), Some(now + Duration::from_secs_f64(0.5625)));
 }
+
+fn attached(paused: Option<bool>) -> GateClient {
+    let mut g = GateClient::new(paused);
+    g.attached("/sim_node");
+    g
+}
+
+const PREDICTION: &str = "published the prediction: odom at t = 0.250000000 s";
+
+#[test]
+fn without_a_simulator_commands_do_nothing_and_say_why() {
+    let mut g = GateClient::new(None);
+    assert_eq!(g.command(Command::Step), None);
+    assert!(
+        g.controls.status.contains("no simulator"),
+        "{}",
+        g.controls.status
+    );
+    assert!(!g.controls.available);
+}
+
+#[test]
+fn play_pauses_an_unknown_simulator_first_then_steps_on_its_own() {
+    let now = Instant::now();
+    let mut g = attached(None);
+    assert_eq!(
+        g.command(Command::Play { speed: 2.0 }),
+        Some(Service::Pause)
+    );
+    assert!(!g.play_ready(now), "no step before the pause is answered");
+    assert_eq!(
+        g.answered(Ok((false, "already paused".into())), 0.25, now),
+        None
+    );
+    assert_eq!(g.controls.paused, Some(true));
+    assert_eq!(g.controls.playing, Some(2.0));
+    assert!(g.play_ready(now));
+    assert_eq!(g.play_step(now), Some(Service::Step));
+    assert_eq!(g.play_step(now), None, "one call at a time");
+    g.answered(Ok((true, PREDICTION.into())), 0.25, now);
+    // Half a step at ×2 after the origin.
+    assert_eq!(g.play_due(), Some(now + Duration::from_secs_f64(0.0625)));
+    assert!(!g.play_ready(now));
+    assert!(g.play_ready(now + Duration::from_millis(70)));
+}
+
+#[test]
+fn pause_stops_the_play_at_once_even_while_a_step_is_answered() {
+    let now = Instant::now();
+    let mut g = attached(Some(true));
+    assert_eq!(g.command(Command::Play { speed: 10.0 }), None);
+    assert_eq!(g.play_step(now), Some(Service::Step));
+    // The page pauses while the step is in flight: no call is needed, none follows.
+    assert_eq!(g.command(Command::Pause), None);
+    assert_eq!(g.controls.playing, None);
+    assert_eq!(g.answered(Ok((true, PREDICTION.into())), 0.25, now), None);
+    assert!(!g.play_ready(now + Duration::from_secs(10)));
+    assert_eq!(g.controls.paused, Some(true));
+}
+
+#[test]
+fn a_command_during_a_call_waits_for_its_answer() {
+    let now = Instant::now();
+    let mut g = attached(Some(true));
+    assert_eq!(g.command(Command::Step), Some(Service::Step));
+    assert_eq!(g.command(Command::Resume), None);
+    assert_eq!(
+        g.answered(Ok((true, PREDICTION.into())), 0.25, now),
+        Some(Service::Resume)
+    );
+    assert_eq!(g.answered(Ok((true, "resumed".into())), 0.25, now), None);
+    assert_eq!(g.controls.paused, Some(false));
+    // Stepping a running simulator is refused by it; the page shows why.
+    assert_eq!(g.command(Command::Step), Some(Service::Step));
+    g.answered(Ok((false, "not paused: ~/pause first".into())), 0.25, now);
+    assert!(g.controls.status.contains("not paused"));
+}
+
+#[test]
+fn a_call_without_answer_ends_the_play_and_says_why() {
+    let now = Instant::now();
+    let mut g = attached(Some(true));
+    g.command(Command::Play { speed: 1.0 });
+    assert_eq!(g.play_step(now), Some(Service::Step));
+    g.answered(Err("no answer within 10 s".into()), 0.25, now);
+    assert_eq!(g.controls.playing, None);
+    assert!(g.controls.status.contains("no answer"));
+    assert!(!g.play_ready(now));
+}

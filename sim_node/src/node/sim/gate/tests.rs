@@ -55,6 +55,9 @@ fn a_gate_started_paused_holds_until_a_step_or_resume() {
     assert!(!g.admit());
     g.resume(t0 + Duration::from_millis(5)).unwrap();
     assert!(g.admit());
-    assert_eq!(g.paused_total(t0 + Duration::from_secs(1)), Duration::from_millis(5));
+    assert_eq!(
+        g.paused_total(t0 + Duration::from_secs(1)),
+        Duration::from_millis(5)
+    );
     assert!(StepGate::new(false, t0).admit());
 }
