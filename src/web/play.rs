@@ -236,9 +236,7 @@ impl GateClient {
         dt_s: f64,
         now: Instant,
     ) -> Option<Service> {
-        let Some(which) = self.in_flight.take() else {
-            return None;
-        };
+        let which = self.in_flight.take()?;
         match result {
             Err(e) => {
                 self.player = None;

@@ -194,35 +194,57 @@ function drawMap(f) {
     g.beginPath(); g.fillStyle = C.ray; g.arc(X(r.to[0]), Y(r.to[1]), 3, 0, 2 * Math.PI); g.fill();
   }
 
-  // Error links: truth to belief, per landmark ID and for the robot.
+  // Error links: truth to belief, per landmark ID and for the robot. Each kind of mark is
+  // one path and one stroke or fill: a thousand landmarks stay one draw call each.
   const trueById = new Map();
   if (truth) truth.landmarks.forEach((l) => { if (l.id !== null) trueById.set(l.id, l); });
   g.strokeStyle = C.link; g.lineWidth = 1;
+  g.beginPath();
   for (const l of b.landmarks) {
     const t = trueById.get(l.id);
     if (!t) continue;
-    g.beginPath(); g.moveTo(X(t.x), Y(t.y)); g.lineTo(X(l.x), Y(l.y)); g.stroke();
+    g.moveTo(X(t.x), Y(t.y)); g.lineTo(X(l.x), Y(l.y));
   }
   if (truth && truth.pose && b.pose) {
-    g.beginPath(); g.moveTo(X(truth.pose[0]), Y(truth.pose[1])); g.lineTo(X(b.pose[0]), Y(b.pose[1])); g.stroke();
+    g.moveTo(X(truth.pose[0]), Y(truth.pose[1])); g.lineTo(X(b.pose[0]), Y(b.pose[1]));
   }
+  g.stroke();
 
-  // Truth: solid.
+  // Truth: solid; labels only while they stay readable.
   if (truth) {
-    g.font = "12px system-ui, sans-serif";
+    const rDot = truth.landmarks.length > 200 ? 2.5 : 6;
+    g.fillStyle = C.truth;
+    g.beginPath();
     for (const l of truth.landmarks) {
-      g.beginPath(); g.fillStyle = C.truth; g.arc(X(l.x), Y(l.y), 6, 0, 2 * Math.PI); g.fill();
-      if (l.id !== null) { g.fillStyle = C.truth; g.fillText(`L${l.id}`, X(l.x) + 8, Y(l.y) - 8); }
+      g.moveTo(X(l.x) + rDot, Y(l.y));
+      g.arc(X(l.x), Y(l.y), rDot, 0, 2 * Math.PI);
+    }
+    g.fill();
+    if (truth.landmarks.length <= 100) {
+      g.font = "12px system-ui, sans-serif";
+      for (const l of truth.landmarks) if (l.id !== null) g.fillText(`L${l.id}`, X(l.x) + 8, Y(l.y) - 8);
     }
   }
   // Belief: dashed outlines and contours.
+  g.strokeStyle = C.belief; g.lineWidth = 1.2; g.setLineDash([4, 3]);
+  g.beginPath();
   for (const l of b.landmarks) {
-    ellipse(l.x, l.y, l.ellipse, C.belief, [4, 3]);
-    const px = X(l.x), py = Y(l.y), d = 6;
-    g.beginPath();
-    g.moveTo(px, py - d); g.lineTo(px + d, py); g.lineTo(px, py + d); g.lineTo(px - d, py); g.closePath();
-    g.strokeStyle = C.belief; g.lineWidth = 1.5; g.setLineDash([2, 2]); g.stroke(); g.setLineDash([]);
+    const e = l.ellipse;
+    if (!e || !Number.isFinite(e.a)) continue;
+    const ra = Math.max(e.a * s, 0.5);
+    g.moveTo(X(l.x) + ra * Math.cos(-e.angle), Y(l.y) + ra * Math.sin(-e.angle));
+    g.ellipse(X(l.x), Y(l.y), ra, Math.max(e.b * s, 0.5), -e.angle, 0, 2 * Math.PI);
   }
+  g.stroke();
+  const d = b.landmarks.length > 200 ? 3 : 6;
+  g.lineWidth = 1.5; g.setLineDash([2, 2]);
+  g.beginPath();
+  for (const l of b.landmarks) {
+    const px = X(l.x), py = Y(l.y);
+    g.moveTo(px, py - d); g.lineTo(px + d, py); g.lineTo(px, py + d); g.lineTo(px - d, py); g.closePath();
+  }
+  g.stroke();
+  g.setLineDash([]);
   if (truth && truth.pose) robot(truth.pose, C.truth, true);
   if (b.pose) {
     ellipse(b.pose[0], b.pose[1], b.ellipse, C.belief, [4, 3]);
