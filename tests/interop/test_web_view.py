@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import BIN_DIR, wait_until
+from conftest import BIN_DIR, CONFIG_DIR, wait_until
 
 websocket = pytest.importorskip("websocket")
 
@@ -261,7 +261,9 @@ def test_lab_view_in_chromium_shows_the_runs_numbers(launcher, tmp_path):
         browser.close()
     assert demo.alive(), "the demo keeps serving the view after the run"
     assert demo.stop() == 0
-    assert "panicked" not in demo.log_text()
+    log = demo.log_text()
+    assert "panicked" not in log
+    assert "not every estimate arrived exactly" not in log, log
 
 
 @pytest.mark.timeout(60)
@@ -294,3 +296,55 @@ def test_view_without_a_simulator_hides_the_controls(launcher, tmp_path):
     finally:
         browser.close()
     launcher.assert_alive()
+
+
+@pytest.mark.timeout(180)
+def test_view_attaches_to_the_node_binaries_and_steps_the_simulator(launcher, tmp_path):
+    """`ekf-slam view` next to separate slam_node and sim_node processes (as `ros2 run`
+    starts them): the controls appear once sim_node's services are found, Step and Play
+    drive it, truth and belief both arrive."""
+    port = free_port()
+    url = f"http://127.0.0.1:{port}/"
+    launcher.start("slam_node", ros_args=[
+        "--params-file", CONFIG_DIR / "slam_node.yaml", "-p", "use_sim_time:=true",
+        "-p", "input_reliability:=reliable"])
+    launcher.start("ekf-slam", args=["view", "--port", str(port)], name="view")
+    wait_until(lambda: launcher.assert_alive() or _frame(url), 30, "the view")
+    launcher.start("sim_node", ros_args=[
+        "--params-file", CONFIG_DIR / "sim_node.yaml", "-p", "scenario:=lab_yard",
+        "-p", "start_paused:=true", "-p", "min_subscribers:=2"])
+    browser = Browser(tmp_path)
+    try:
+        page = browser.page(url)
+        wait_until(lambda: launcher.assert_alive() or page.eval(READ)["controls"], 60,
+                   "the controls once sim_node is found")
+        # Held at the time origin: nothing beyond t = 0 until the page steps.
+        time.sleep(1.0)
+        assert (page.eval(READ)["time"] or 0.0) == 0.0
+        for _ in range(3):
+            step_once(page)
+        r = wait_until(lambda: (lambda r: r if r["time"] == 0.75 else None)(page.eval(READ)), 20,
+                       "three predictions")
+        assert r["step"] == 3, r
+        page.eval("document.getElementById('speed').value = '5'")
+        click(page, "btn-play")
+        wait_until(lambda: page.eval(READ)["time"] >= 4.0, 60, "play at x5 to t = 4 s")
+        click(page, "btn-pause")
+        f = wait_until(lambda: (lambda f: f if f["controls"]["playing"] is None else None)(
+            page.eval("window.__view.last")), 10, "the play to stop")
+        assert f["truth"] is not None and len(f["truth"]["landmarks"]) == 4
+        assert f["belief"]["landmarks"], "landmarks mapped by the first scans"
+        held = f["time_s"]
+        time.sleep(1.0)
+        assert page.eval("window.__view.last")["time_s"] == held, "paused means paused"
+        page.close()
+    finally:
+        browser.close()
+    launcher.assert_alive()
+
+
+def _frame(url):
+    try:
+        return http_json(url + "frame.json").get("seq")
+    except OSError:
+        return None
