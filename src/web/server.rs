@@ -89,8 +89,34 @@ async fn frame_json(State(link): State<BridgeLink>) -> Response {
     ([(header::CONTENT_TYPE, "application/json")], f.to_string()).into_response()
 }
 
-async fn ws(upgrade: WebSocketUpgrade, State(link): State<BridgeLink>) -> Response {
+async fn ws(
+    upgrade: WebSocketUpgrade,
+    headers: axum::http::HeaderMap,
+    State(link): State<BridgeLink>,
+) -> Response {
+    if !same_origin(&headers) {
+        // A page of another site open in the same browser could otherwise drive the
+        // simulator through this socket.
+        return (
+            axum::http::StatusCode::FORBIDDEN,
+            "the lab view's socket only serves its own page",
+        )
+            .into_response();
+    }
     upgrade.on_upgrade(move |socket| viewer(socket, link))
+}
+
+/// A browser's upgrade carries `Origin`; it must be this server (`Host`). Clients that are
+/// not browsers send none and are served.
+fn same_origin(headers: &axum::http::HeaderMap) -> bool {
+    let Some(origin) = headers.get(header::ORIGIN) else {
+        return true;
+    };
+    let host = headers
+        .get(header::HOST)
+        .and_then(|h| h.to_str().ok())
+        .unwrap_or("");
+    origin.to_str().ok() == Some(&format!("http://{host}"))
 }
 
 /// Counts a page while it is connected, however its socket ends.

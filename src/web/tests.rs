@@ -133,6 +133,24 @@ async fn a_page_beyond_the_limit_is_told_so() {
     drop(ends);
 }
 
+#[tokio::test]
+async fn a_socket_opened_by_another_sites_page_is_refused() {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    let (port, _ends, _stop) = start().await;
+    let url = format!("ws://127.0.0.1:{port}/ws");
+    let mut req = url.as_str().into_client_request().unwrap();
+    req.headers_mut()
+        .insert("Origin", "http://example.com".parse().unwrap());
+    assert!(tokio_tungstenite::connect_async(req).await.is_err());
+    let mut req = url.as_str().into_client_request().unwrap();
+    req.headers_mut().insert(
+        "Origin",
+        format!("http://127.0.0.1:{port}").parse().unwrap(),
+    );
+    let (mut own, _) = tokio_tungstenite::connect_async(req).await.unwrap();
+    assert_eq!(next_text(&mut own).await, "{}");
+}
+
 #[test]
 fn default_topics_follow_the_namespace() {
     let t = super::Topics::in_namespace("/");
