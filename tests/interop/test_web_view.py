@@ -26,10 +26,15 @@ import pytest
 
 from conftest import BIN_DIR, CONFIG_DIR, wait_until
 
-websocket = pytest.importorskip("websocket")
-
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="needs chromium (apt-get install chromium)")
+if os.environ.get("CI") == "true":
+    # CI installs both (.ci/run, setup.sh): missing there is a failure, not a skip.
+    import websocket
+    assert CHROMIUM, "chromium is not installed (.ci/run installs the Debian package)"
+else:
+    websocket = pytest.importorskip("websocket")
+    pytestmark = pytest.mark.skipif(CHROMIUM is None,
+                                    reason="needs chromium (apt-get install chromium)")
 
 
 def free_port():

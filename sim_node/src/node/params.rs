@@ -119,7 +119,7 @@ pub struct SimNodeParams {
     /// Start paused, as if `~/pause` had been called before the first step: the time
     /// origin (step 0) goes out, then nothing until `~/step` or `~/resume`. A viewer that
     /// walks through a run from its start needs this, since a call made after the start
-    /// would race the first steps.
+    /// would race the first steps. A dataset replay has no step gate and ignores it.
     pub start_paused: bool,
     /// Frame names.
     pub frames: FrameParams,
