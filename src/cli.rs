@@ -64,6 +64,15 @@ pub struct BenchArgs {
     /// Map sizes (landmarks), comma separated.
     #[arg(long, value_delimiter = ',', default_value = "100,500,1000,2000")]
     pub landmarks: Vec<usize>,
+    /// Map sizes (landmarks) of the scan-size axis, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "200,1000,2000")]
+    pub scan_maps: Vec<usize>,
+    /// Landmarks in view on the scan-size axis, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "10,50,150,400")]
+    pub in_view: Vec<usize>,
+    /// Leave out the scan-size axis.
+    #[arg(long)]
+    pub no_scan_sizes: bool,
     /// Print the results as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -226,16 +235,37 @@ pub fn experiments(args: ExperimentsArgs) -> Result<()> {
     Ok(())
 }
 
-/// `ekf-slam bench [--landmarks 100,500,1000,2000] [--json]`.
+/// `ekf-slam bench [--landmarks 100,500,1000,2000] [--scan-maps 200,1000,2000]
+/// [--in-view 10,50,150,400] [--no-scan-sizes] [--json]`.
 pub fn bench(args: BenchArgs) -> Result<()> {
     anyhow::ensure!(
         !args.landmarks.is_empty() && args.landmarks.iter().all(|&n| n > 0),
         "--landmarks needs one or more positive map sizes"
     );
+    anyhow::ensure!(
+        args.scan_maps.iter().chain(&args.in_view).all(|&n| n > 0),
+        "--scan-maps and --in-view need positive sizes"
+    );
+    let plan = ekf_slam::bench::BenchPlan {
+        sizes: args.landmarks,
+        scan_maps: if args.no_scan_sizes {
+            Vec::new()
+        } else {
+            args.scan_maps
+        },
+        in_view: args.in_view,
+    };
     let show = !args.json && std::io::stderr().is_terminal();
-    let report = ekf_slam::bench::run(&args.landmarks, &|r| {
+    let report = ekf_slam::bench::run(&plan, &|p| {
         if show {
-            eprintln!("measured {} landmarks", r.landmarks);
+            match p {
+                ekf_slam::bench::Progress::MapSize(r) => {
+                    eprintln!("measured {} landmarks", r.landmarks)
+                }
+                ekf_slam::bench::Progress::ScanSize(r) => {
+                    eprintln!("measured {} in view of {}", r.in_view, r.landmarks)
+                }
+            }
         }
     });
     if args.json {

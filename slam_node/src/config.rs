@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::dense::Kernel;
+use crate::dense::DenseKernel;
 use crate::motion_model::MotionNoise;
 use crate::observation_model::SensorMount;
 
@@ -311,6 +313,29 @@ pub struct FilterConfig {
     /// see [`crate::association::gating::RangeBearingNoise`]). Default 0: constant `σ_r`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub range_noise_fraction: f64,
+    /// Linear-algebra kernel of the scan update (see [`crate::dense`]): `fast` (faer,
+    /// threaded) or `reference` (the original single-threaded nalgebra path). Both give
+    /// the same estimate to rounding. Default `fast`.
+    #[serde(default, skip_serializing_if = "Kernel::is_default")]
+    pub kernel: Kernel,
+    /// Workers of the `fast` kernel (≤ [`MAX_KERNEL_THREADS`]); 0 = every available core,
+    /// 1 = the calling thread only. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero_u32")]
+    pub kernel_threads: u32,
+}
+
+/// Upper bound of `kernel_threads`: far above any core count this filter's matrices
+/// could use, low enough to catch a typo.
+pub const MAX_KERNEL_THREADS: u32 = 256;
+
+fn is_zero_u32(v: &u32) -> bool {
+    *v == 0
+}
+
+impl Kernel {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 impl FilterConfig {
@@ -367,6 +392,16 @@ impl FilterConfig {
             nis_test_probability: default_nis_test_probability(),
             motion_noise_scaling: MotionNoiseScaling::default(),
             range_noise_fraction: 0.0,
+            kernel: Kernel::default(),
+            kernel_threads: 0,
+        }
+    }
+
+    /// The linear-algebra kernel and its parallelism (`kernel`, `kernel_threads`).
+    pub fn dense_kernel(&self) -> DenseKernel {
+        DenseKernel {
+            kernel: self.kernel,
+            threads: self.kernel_threads,
         }
     }
 
@@ -435,6 +470,12 @@ impl FilterConfig {
             return Err(format!(
                 "filter.linearity_threshold must be > 0 (.inf or null: off), got {}",
                 self.linearity_threshold
+            ));
+        }
+        if self.kernel_threads > MAX_KERNEL_THREADS {
+            return Err(format!(
+                "filter.kernel_threads must be in 0..={MAX_KERNEL_THREADS} (0: every core), got {}",
+                self.kernel_threads
             ));
         }
         if self.nis_window == 0 {

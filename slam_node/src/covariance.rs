@@ -12,6 +12,8 @@
 
 use nalgebra::{DMatrix, Matrix3};
 
+use crate::dense::{self, DenseKernel, Kernel};
+
 /// Column block width of the triangular update: big enough for matrixmultiply to reach its
 /// peak, small enough that the lower part computed inside diagonal blocks stays negligible.
 const UPDATE_BLOCK: usize = 256;
@@ -213,13 +215,24 @@ impl JointCovariance {
     }
 
     /// `P += A Cᵀ` for an update whose result is symmetric (`A Cᵀ` symmetric). Only the
-    /// upper triangle is computed, one gemm per column block.
-    pub fn add_symmetric_product(&mut self, a: &DMatrix<f64>, c_t: &DMatrix<f64>) {
+    /// upper triangle is computed: n(n+1)·k flops for `A` of k columns. The reference
+    /// kernel runs one gemm per column block, the fast one a triangular product.
+    pub fn add_symmetric_product(
+        &mut self,
+        a: &DMatrix<f64>,
+        c_t: &DMatrix<f64>,
+        kernel: &DenseKernel,
+    ) {
         let n = self.dim;
         assert_eq!(a.nrows(), n, "A must have n rows");
         assert_eq!(c_t.ncols(), n, "Cᵀ must have n columns");
         assert_eq!(a.ncols(), c_t.nrows(), "inner dimensions");
         self.settle();
+        if kernel.kernel == Kernel::Fast {
+            let stride = self.capacity();
+            dense::fast_upper_product(kernel, self.data.as_mut_slice(), stride, a, c_t);
+            return;
+        }
         let mut j0 = 0;
         while j0 < n {
             let w = UPDATE_BLOCK.min(n - j0);

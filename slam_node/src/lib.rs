@@ -5,8 +5,9 @@
 //!
 //! Modules, each depending only on those listed before it:
 //! `slam_math` (angles, χ², SE(2), the motion steps; its own crate, shared with the
-//! simulator and evaluator); [`motion_model`], [`observation_model`], [`initialization`], [`covariance`]
-//! (models and storage); [`bearing_only`] (the bearing-only models); [`config`];
+//! simulator and evaluator); [`motion_model`], [`observation_model`], [`initialization`],
+//! [`dense`] (the linear-algebra kernels), [`covariance`] (models and storage);
+//! [`bearing_only`] (the bearing-only models); [`config`];
 //! `measurement` (a detection, the sensor, the reject reasons: re-exported by
 //! [`filter`]) and `state` (the layout of the joint state); [`association`] and
 //! [`map_management`], which decide and never touch the state; [`filter`], which owns
@@ -16,6 +17,7 @@ pub mod association;
 pub mod bearing_only;
 pub mod config;
 pub mod covariance;
+pub mod dense;
 pub mod filter;
 pub mod initialization;
 pub mod map_file;

@@ -143,6 +143,8 @@ pub struct FilterSection {
     nis_test_probability: Option<f64>,
     motion_noise_scaling: Option<super::MotionNoiseScaling>,
     range_noise_fraction: Option<f64>,
+    kernel: Option<super::Kernel>,
+    kernel_threads: Option<u32>,
 }
 
 /// A given `linearity_threshold`: a number, or `null` for off (read as `∞`, as `.inf` is).
@@ -205,6 +207,8 @@ impl From<FilterSection> for FilterConfig {
                 .unwrap_or_else(default_nis_test_probability),
             motion_noise_scaling: s.motion_noise_scaling.unwrap_or_default(),
             range_noise_fraction: s.range_noise_fraction.unwrap_or(0.0),
+            kernel: s.kernel.unwrap_or_default(),
+            kernel_threads: s.kernel_threads.unwrap_or(0),
         }
     }
 }

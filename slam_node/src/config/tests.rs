@@ -34,6 +34,25 @@ fn new_holds_the_serde_defaults() {
 }
 
 #[test]
+fn kernel_keys_read_and_default_to_fast_on_every_core() {
+    let json = r#"{
+        "motion_model": "odometry",
+        "motion_noise_std": {"v_mps": 0.1, "omega_radps": 0.05},
+        "observation_noise_std": {"range_m": 0.1, "bearing_rad": 0.02},
+        "kernel": "reference",
+        "kernel_threads": 1
+    }"#;
+    let parsed: FilterConfig = serde_json::from_str(json).unwrap();
+    assert_eq!(parsed.kernel, Kernel::Reference);
+    assert_eq!(parsed.dense_kernel().threads, 1);
+    let back: FilterConfig =
+        serde_json::from_value(serde_json::to_value(&parsed).unwrap()).unwrap();
+    assert_eq!(back, parsed);
+    assert_eq!(base().kernel, Kernel::Fast);
+    assert_eq!(base().kernel_threads, 0);
+}
+
+#[test]
 fn bad_parameters_are_named() {
     let err = |f: &dyn Fn(&mut FilterConfig)| {
         let mut c = base();
@@ -59,6 +78,13 @@ fn bad_parameters_are_named() {
     assert!(e.contains("confirm_window_scans"), "{e}");
     let e = err(&|c| c.new_landmark_threshold = Some(4.0));
     assert!(e.contains("new_landmark_threshold"), "{e}");
+    let e = err(&|c| c.jcbb_max_nodes = 0);
+    assert!(e.contains("jcbb_max_nodes"), "{e}");
+    let e = err(&|c| c.kernel_threads = MAX_KERNEL_THREADS + 1);
+    assert!(e.contains("filter.kernel_threads"), "{e}");
+    let mut c = base();
+    c.kernel_threads = MAX_KERNEL_THREADS;
+    assert_eq!(c.validate(), Ok(()));
     let e = err(&|c| c.jcbb_max_nodes = 0);
     assert!(e.contains("jcbb_max_nodes"), "{e}");
     let e = err(&|c| c.loop_closure_min_support = 0);

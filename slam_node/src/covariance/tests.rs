@@ -85,9 +85,12 @@ fn symmetric_product_matches_dense() {
         let w = DMatrix::from_fn(4, 4, |i, j| if i == j { -0.5 } else { 0.05 });
         // A Cᵀ = B W Bᵀ, symmetric: A = B, Cᵀ = W Bᵀ.
         let c_t = &w * b.transpose();
-        let mut p = JointCovariance::new(&p0, n);
-        p.add_symmetric_product(&b, &c_t);
         let dense = &p0 + &b * &c_t;
-        assert!((p.to_matrix() - dense).abs().max() < 1e-12);
+        for kernel in [Kernel::Reference, Kernel::Fast] {
+            // Spare capacity: the fast kernel writes a strided leading block.
+            let mut p = JointCovariance::new(&p0, n + 5);
+            p.add_symmetric_product(&b, &c_t, &DenseKernel { kernel, threads: 0 });
+            assert!((p.to_matrix() - &dense).abs().max() < 1e-12, "{kernel:?}");
+        }
     }
 }

@@ -3,9 +3,10 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use nalgebra::{DMatrix, DVector};
 
 use super::{EkfSlam, FilterError};
+use crate::dense;
 use slam_math::angle::wrap_angle;
 
 /// Rows of the measurement model for one observed landmark.
@@ -21,6 +22,22 @@ pub(crate) struct RowBlock {
     pub innovation: DVector<f64>,
     /// Measurement noise.
     pub r: DMatrix<f64>,
+}
+
+/// Floating-point operations of one correction of `m` rows from point landmarks (five
+/// non-zero entries in each row of `H`: three robot, two landmark) in a state of dimension
+/// `n`, counting the work the algebra of [`EkfSlam::joint_correction`] needs:
+/// ```text
+/// B = P Hᵀ            2·5·n·m      S = H B_c + R     2·5·m²      S = L Lᵀ     m³/3
+/// Vᵀ = L⁻¹ Bᵀ         n·m²         Dᵀ = L V'ᵀ − Bᵀ   n·m²        Eᵀ = L⁻¹ Dᵀ  n·m²
+/// P −= V Vᵀ (upper triangle, diagonal included)       n(n+1)·m
+/// ```
+/// `E Eᵀ`, applied only when the gain error reaches `P`'s rounding level, is left out, as
+/// are the dense reference kernel's products with the zeros of `H`. The achieved rate of
+/// both kernels is quoted against this count.
+pub fn correction_flops(n: usize, m: usize) -> f64 {
+    let (n, m) = (n as f64, m as f64);
+    10.0 * n * m + 10.0 * m * m + m * m * m / 3.0 + 3.0 * n * m * m + n * (n + 1.0) * m
 }
 
 impl EkfSlam {
@@ -83,19 +100,18 @@ impl EkfSlam {
                 "non-finite Jacobian or innovation".into(),
             ));
         }
+        let kernel = self.config.dense_kernel();
         let p_cols = self.cov.gather_columns(&cols); // n × |c|
-        let b = &p_cols * h_c.transpose(); // n × m
+        let b = dense::times_h_transpose(&kernel, &p_cols, &h_c); // n × m
         let b_c = DMatrix::from_fn(cols.len(), m, |i, j| b[(cols[i], j)]);
-        let mut s = &h_c * b_c + &r;
+        let mut s = dense::h_times(&kernel, &h_c, &b_c) + &r;
         s = (&s + s.transpose()) * 0.5;
         let s_inspected = self.inspector.is_some().then(|| s.clone());
-        let chol = Cholesky::new(s).ok_or_else(|| {
+        let l = dense::cholesky_lower(&kernel, s).ok_or_else(|| {
             FilterError::Numerical("innovation covariance S is not positive definite".into())
         })?;
-        let l = chol.l();
         let b_t = b.transpose();
-        let v_t = l
-            .solve_lower_triangular(&b_t)
+        let v_t = dense::solve_lower(&kernel, &l, &b_t)
             .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?; // m × n
         let w = l
             .solve_lower_triangular(&nu)
@@ -147,15 +163,15 @@ impl EkfSlam {
             });
         }
         // Gain error of the applied K: Dᵀ = L V'ᵀ − Bᵀ, Eᵀ = L⁻¹ Dᵀ.
-        let d_t = &l * v_gain - &b_t;
-        let e_t = l
-            .solve_lower_triangular(&d_t)
+        let d_t = dense::lower_product_minus(&kernel, &l, v_gain, &b_t);
+        let e_t = dense::solve_lower(&kernel, &l, &d_t)
             .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?;
         let v = v_t.transpose();
-        self.cov.add_symmetric_product(&(-&v), &v_t);
+        self.cov.add_symmetric_product(&(-&v), &v_t, &kernel);
         let rounding = f64::EPSILON * self.cov.max_diagonal();
         if self.map_fixed || e_t.norm_squared() > rounding {
-            self.cov.add_symmetric_product(&e_t.transpose(), &e_t);
+            self.cov
+                .add_symmetric_product(&e_t.transpose(), &e_t, &kernel);
         }
         for (x, d) in self.mean.iter_mut().zip(dx.iter()) {
             *x += d;

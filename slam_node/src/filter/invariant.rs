@@ -105,7 +105,8 @@ impl EkfSlam {
                 u[j]
             }
         });
-        self.cov.add_symmetric_product(&a, &c_t);
+        self.cov
+            .add_symmetric_product(&a, &c_t, &self.config.dense_kernel());
     }
 }
 

@@ -25,7 +25,9 @@
 //! - prediction touches only the robot rows/columns of `P`: O(n);
 //! - a scan update is one batched correction with the compact, sparse `H`
 //!   (robot columns plus two per observed landmark): O(n·m) for `P Hᵀ` and the gain,
-//!   one O(n²·m) symmetric low-rank update of `P`, never O(n³);
+//!   one O(n²·m) symmetric low-rank update of `P`, never O(n³); the Cholesky of `S` is
+//!   O(m³) and the gain O(n·m²) ([`correction_flops`] counts them), run by the kernel of
+//!   [`crate::dense`] the configuration selects;
 //! - a new landmark appends two rows/columns: O(n), amortised growth of the buffer.
 
 mod associate;
@@ -50,6 +52,7 @@ use std::collections::HashMap;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
 pub use crate::measurement::{Observation, RejectReason, SensorSetup};
+pub use correction::correction_flops;
 pub use nis_window::{NisTest, NisVerdict};
 pub use types::{FilterError, LandmarkView, ObservationOutcome, ScanReport, UpdateStats};
 

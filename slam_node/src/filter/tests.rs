@@ -42,6 +42,8 @@ fn config(association: AssociationMode) -> FilterConfig {
         loop_closure_innovation_ratio: 4.0,
         motion_noise_scaling: crate::config::MotionNoiseScaling::default(),
         range_noise_fraction: 0.0,
+        kernel: crate::dense::Kernel::default(),
+        kernel_threads: 0,
         // These tests pin the arithmetic of the linearised update, some with deliberately
         // wide priors: the linearity test (tested in `linearity/tests.rs`) is off.
         linearity_threshold: f64::INFINITY,
@@ -673,4 +675,97 @@ fn retune_takes_noise_and_gates_and_keeps_the_estimate() {
         before
     );
     assert_eq!(retuned.gates().mahalanobis_threshold, 9.0);
+}
+
+/// A run over a ring of 150 landmarks, most of them in view of every scan (up to ~300
+/// measurement rows: big enough for the fast kernel to block and use its threads), on
+/// `kernel` and `jacobians`; returns the final mean and covariance.
+fn dense_scan_run(
+    kernel: crate::dense::DenseKernel,
+    jacobians: crate::config::JacobianPoint,
+) -> (Vec<f64>, DMatrix<f64>) {
+    let landmarks: Vec<(f64, f64)> = (0..150)
+        .map(|k| {
+            let a = k as f64 * 0.0419;
+            let r = 9.0 + (k % 4) as f64;
+            (r * a.cos(), r * a.sin())
+        })
+        .collect();
+    let mut cfg = config(AssociationMode::Known);
+    cfg.kernel = kernel.kernel;
+    cfg.kernel_threads = kernel.threads;
+    cfg.jacobians = jacobians;
+    let mut f = EkfSlam::new(&cfg, [2.0, 0.0, 1.57]).unwrap();
+    let mut truth: Vector3<f64> = Vector3::new(2.0, 0.0, 1.57);
+    let mut rng = StdRng::seed_from_u64(21);
+    let nv = Normal::new(0.0, 0.1).unwrap();
+    let nw = Normal::new(0.0, 0.05).unwrap();
+    let nr = Normal::new(0.0, 0.1).unwrap();
+    let nb = Normal::new(0.0, 0.02).unwrap();
+    let (v, w, dt) = (1.0, 0.5, 0.1);
+    for _ in 0..120 {
+        truth = Vector3::new(
+            truth[0] + v * dt * truth[2].cos(),
+            truth[1] + v * dt * truth[2].sin(),
+            wrap_angle(truth[2] + w * dt),
+        );
+        f.predict(&MotionInput::Velocity {
+            v_mps: v + nv.sample(&mut rng),
+            omega_radps: w + nw.sample(&mut rng),
+            dt_s: dt,
+        })
+        .unwrap();
+        let scan: Vec<Observation> = landmarks
+            .iter()
+            .enumerate()
+            .filter_map(|(id, &(lx, ly))| {
+                let (dx, dy) = (lx - truth[0], ly - truth[1]);
+                let r = (dx * dx + dy * dy).sqrt();
+                (r < 13.0).then(|| {
+                    obs(
+                        r + nr.sample(&mut rng),
+                        wrap_angle(dy.atan2(dx) - truth[2] + nb.sample(&mut rng)),
+                        id as u32,
+                    )
+                })
+            })
+            .collect();
+        f.update(&scan).unwrap();
+    }
+    assert_eq!(f.landmark_count(), 150);
+    (f.mean().to_vec(), f.covariance_matrix())
+}
+
+#[test]
+fn the_fast_kernel_gives_the_reference_estimate_to_rounding() {
+    use crate::config::JacobianPoint;
+    use crate::dense::{DenseKernel, Kernel};
+    for jacobians in [JacobianPoint::Standard, JacobianPoint::Invariant] {
+        let (x_ref, p_ref) = dense_scan_run(DenseKernel::REFERENCE, jacobians);
+        let p_scale = p_ref.amax();
+        let x_scale = x_ref.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for threads in [1, 2] {
+            let fast = DenseKernel {
+                kernel: Kernel::Fast,
+                threads,
+            };
+            let (x, p) = dense_scan_run(fast, jacobians);
+            let dx = x
+                .iter()
+                .zip(&x_ref)
+                .fold(0.0f64, |a, (u, v)| a.max((u - v).abs()));
+            let dp = (&p - &p_ref).amax();
+            eprintln!(
+                "{jacobians:?}, {threads} threads: max |Δx| {dx:e} (max |x| {x_scale}), \
+                 max |ΔP| {dp:e} (max |P| {p_scale:e})"
+            );
+            assert!(
+                dx <= 1e-9 * x_scale && dp <= 1e-9 * p_scale,
+                "{jacobians:?}, {threads} threads: mean differs by {dx:e}, P by {dp:e}"
+            );
+            // Rounding differs, the results do not coincide by construction.
+            assert!(dp > 0.0, "{jacobians:?}: the fast kernel did not run");
+            assert_eq!(p, p.transpose(), "the copy of P is symmetric");
+        }
+    }
 }

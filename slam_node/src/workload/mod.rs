@@ -13,6 +13,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::config::{
     AssociationMode, FilterConfig, MotionModelKind, MotionNoiseStd, ObservationNoiseStd, PoseStd,
 };
+use crate::dense::DenseKernel;
 use crate::filter::{EkfSlam, Observation};
 use crate::motion_model::MotionInput;
 
@@ -55,8 +56,17 @@ pub fn synthetic_observation(k: usize) -> Observation {
 /// A filter with `landmarks` mapped landmarks whose pose has moved once, so the robot
 /// is correlated with the whole map as after a real run.
 pub fn filter_with_map(landmarks: usize) -> EkfSlam {
-    let mut f = EkfSlam::new(&bench_config(AssociationMode::Known), [0.0, 0.0, 0.0])
-        .expect("bench config is valid");
+    filter_with_map_using(landmarks, bench_config(AssociationMode::Known).dense_kernel())
+}
+
+/// [`filter_with_map`] whose updates run on `kernel`.
+pub fn filter_with_map_using(landmarks: usize, kernel: DenseKernel) -> EkfSlam {
+    let config = FilterConfig {
+        kernel: kernel.kernel,
+        kernel_threads: kernel.threads,
+        ..bench_config(AssociationMode::Known)
+    };
+    let mut f = EkfSlam::new(&config, [0.0, 0.0, 0.0]).expect("bench config is valid");
     let scan: Vec<Observation> = (0..landmarks).map(synthetic_observation).collect();
     f.update(&scan).expect("initialisation succeeds");
     f.predict(&odometry_step()).expect("valid input");
@@ -92,4 +102,14 @@ pub fn reference_operands(n: usize) -> (DMatrix<f64>, DVector<f64>, DVector<f64>
 /// of `P`. Any update that touches all of `P` costs at least this.
 pub fn reference_pass(p: &mut DMatrix<f64>, a: &DVector<f64>, b: &DVector<f64>) {
     p.ger(1.0, a, b, 1.0);
+}
+
+/// Operands of the roofline reference of a scan update: `C` (n × n), `A` (n × k) and
+/// `B` (k × n), for [`crate::dense::reference_gemm`].
+pub fn gemm_operands(n: usize, k: usize) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    (
+        DMatrix::zeros(n, n),
+        DMatrix::from_fn(n, k, |i, j| 1e-9 * ((i + 3 * j) % 17) as f64),
+        DMatrix::from_fn(k, n, |i, j| 1e-9 * ((5 * i + j) % 13) as f64),
+    )
 }

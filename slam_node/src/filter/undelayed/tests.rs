@@ -46,6 +46,8 @@ fn config(method: BearingOnlyMethod) -> FilterConfig {
         loop_closure_innovation_ratio: 4.0,
         motion_noise_scaling: crate::config::MotionNoiseScaling::default(),
         range_noise_fraction: 0.0,
+        kernel: crate::dense::Kernel::default(),
+        kernel_threads: 0,
         linearity_threshold: crate::config::default_linearity_threshold(),
         nis_window: crate::config::default_nis_window(),
         nis_test_probability: crate::config::default_nis_test_probability(),
