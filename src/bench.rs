@@ -70,6 +70,8 @@ pub struct ScanSizeResult {
     pub reference_us: f64,
     /// Median time of one scan update on the fast kernel (every core), µs.
     pub fast_us: f64,
+    /// Median time of one scan update on the fast kernel on the calling thread only, µs.
+    pub fast_one_thread_us: f64,
     /// Median time of the roofline GEMM (n × m)·(m × n), µs.
     pub gemm_us: f64,
 }
@@ -205,7 +207,10 @@ fn time_update(landmarks: usize, in_view: usize, kernel: DenseKernel) -> (f64, u
 
 /// Measures one shape of the scan-size axis (`in_view ≤ landmarks`).
 pub fn measure_scan_size(landmarks: usize, in_view: usize) -> ScanSizeResult {
-    assert!(in_view <= landmarks, "cannot re-observe more landmarks than mapped");
+    assert!(
+        in_view <= landmarks,
+        "cannot re-observe more landmarks than mapped"
+    );
     let (reference_us, rows) = time_update(landmarks, in_view, DenseKernel::REFERENCE);
     let fast = DenseKernel {
         kernel: Kernel::Fast,
@@ -213,6 +218,8 @@ pub fn measure_scan_size(landmarks: usize, in_view: usize) -> ScanSizeResult {
     };
     let (fast_us, fast_rows) = time_update(landmarks, in_view, fast);
     assert_eq!(rows, fast_rows, "both kernels fuse the same rows");
+    let one_thread = DenseKernel { threads: 1, ..fast };
+    let (fast_one_thread_us, _) = time_update(landmarks, in_view, one_thread);
     let state_dim = 3 + 2 * landmarks;
     let (mut c, a, b) = workload::gemm_operands(state_dim, rows);
     let gemm_us = median_us_of(
@@ -228,6 +235,7 @@ pub fn measure_scan_size(landmarks: usize, in_view: usize) -> ScanSizeResult {
         flops: correction_flops(state_dim, rows),
         reference_us,
         fast_us,
+        fast_one_thread_us,
         gemm_us,
     }
 }
@@ -310,7 +318,7 @@ pub fn text_table(report: &BenchReport) -> String {
     if !report.scan_sizes.is_empty() {
         out.push_str(&format!(
             "\nscan-size axis (fast kernel on {} cores; GEMM = roofline (n×m)·(m×n))\n\
-             {:>9}  {:>7}  {:>5}  {:>4}  {:>7}  {:>12}  {:>10}  {:>7}  {:>9}  {:>9}  {:>9}  {:>8}\n",
+             {:>9}  {:>7}  {:>5}  {:>4}  {:>7}  {:>12}  {:>10}  {:>10}  {:>7}  {:>9}  {:>9}  {:>9}  {:>8}\n",
             report.machine.cores,
             "landmarks",
             "in view",
@@ -319,6 +327,7 @@ pub fn text_table(report: &BenchReport) -> String {
             "GFLOP",
             "reference ms",
             "fast ms",
+            "fast 1t ms",
             "speed-up",
             "ref GF/s",
             "fast GF/s",
@@ -327,7 +336,7 @@ pub fn text_table(report: &BenchReport) -> String {
         ));
         for r in &report.scan_sizes {
             out.push_str(&format!(
-                "{:>9}  {:>7}  {:>5}  {:>4}  {:>7.3}  {:>12.3}  {:>10.3}  {:>7.2}  {:>9.2}  {:>9.2}  {:>9.2}  {:>8.1}\n",
+                "{:>9}  {:>7}  {:>5}  {:>4}  {:>7.3}  {:>12.3}  {:>10.3}  {:>10.3}  {:>7.2}  {:>9.2}  {:>9.2}  {:>9.2}  {:>8.1}\n",
                 r.landmarks,
                 r.in_view,
                 r.state_dim,
@@ -335,6 +344,7 @@ pub fn text_table(report: &BenchReport) -> String {
                 r.flops * 1e-9,
                 r.reference_us * 1e-3,
                 r.fast_us * 1e-3,
+                r.fast_one_thread_us * 1e-3,
                 r.reference_us / r.fast_us,
                 r.gflops(r.reference_us),
                 r.gflops(r.fast_us),

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::dense::Kernel;
 use crate::dense::DenseKernel;
+pub use crate::dense::Kernel;
 use crate::motion_model::MotionNoise;
 use crate::observation_model::SensorMount;
 

@@ -97,15 +97,14 @@ pub(crate) fn cholesky_lower(kernel: &DenseKernel, s: DMatrix<f64>) -> Option<DM
         Kernel::Reference => Cholesky::new(s).map(|c| c.l()),
         Kernel::Fast => {
             use faer::dyn_stack::{MemBuffer, MemStack};
-            use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+            use faer::linalg::cholesky::llt::factor::{
+                cholesky_in_place, cholesky_in_place_scratch,
+            };
             let m = s.nrows();
             let par = kernel.par((m * m * m) as f64 / 3.0);
             let mut l = s;
-            let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
-                m,
-                par,
-                Default::default(),
-            ));
+            let mut mem =
+                MemBuffer::new(cholesky_in_place_scratch::<f64>(m, par, Default::default()));
             cholesky_in_place(
                 view_mut(&mut l),
                 Default::default(),

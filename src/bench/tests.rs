@@ -21,9 +21,18 @@ fn small_sizes_measure_and_serialize() {
     assert_eq!(shapes, [(6, 2), (6, 6)]);
     for r in &report.scan_sizes {
         assert_eq!(r.state_dim, 15);
-        assert_eq!(r.rows, 2 * r.in_view, "both rows of every pairing are fused");
+        assert_eq!(
+            r.rows,
+            2 * r.in_view,
+            "both rows of every pairing are fused"
+        );
         assert_eq!(r.flops, correction_flops(15, r.rows));
-        assert!(r.reference_us > 0.0 && r.fast_us > 0.0 && r.gemm_us > 0.0);
+        assert!(
+            r.reference_us > 0.0
+                && r.fast_us > 0.0
+                && r.fast_one_thread_us > 0.0
+                && r.gemm_us > 0.0
+        );
     }
     let json = serde_json::to_value(&report).unwrap();
     let keys: Vec<&str> = json["results"][0]
@@ -39,5 +48,8 @@ fn small_sizes_measure_and_serialize() {
     let back: BenchReport = serde_json::from_value(json).unwrap();
     assert_eq!(back, report);
     let table = text_table(&report);
-    assert!(table.contains("landmarks") && table.contains("% GEMM"), "{table}");
+    assert!(
+        table.contains("landmarks") && table.contains("% GEMM"),
+        "{table}"
+    );
 }

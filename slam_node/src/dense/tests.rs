@@ -7,7 +7,9 @@ const FAST: DenseKernel = DenseKernel {
 
 /// A deterministic pseudo-random matrix with entries in [−1, 1).
 fn matrix(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     DMatrix::from_fn(rows, cols, |_, _| {
         s = s
             .wrapping_mul(6364136223846793005)

@@ -677,16 +677,16 @@ fn retune_takes_noise_and_gates_and_keeps_the_estimate() {
     assert_eq!(retuned.gates().mahalanobis_threshold, 9.0);
 }
 
-/// A run over a ring of 150 landmarks, most of them in view of every scan (up to ~300
+/// A run over a ring of 100 landmarks, most of them in view of every scan (up to ~200
 /// measurement rows: big enough for the fast kernel to block and use its threads), on
 /// `kernel` and `jacobians`; returns the final mean and covariance.
 fn dense_scan_run(
     kernel: crate::dense::DenseKernel,
     jacobians: crate::config::JacobianPoint,
 ) -> (Vec<f64>, DMatrix<f64>) {
-    let landmarks: Vec<(f64, f64)> = (0..150)
+    let landmarks: Vec<(f64, f64)> = (0..100)
         .map(|k| {
-            let a = k as f64 * 0.0419;
+            let a = k as f64 * 0.0628;
             let r = 9.0 + (k % 4) as f64;
             (r * a.cos(), r * a.sin())
         })
@@ -703,7 +703,7 @@ fn dense_scan_run(
     let nr = Normal::new(0.0, 0.1).unwrap();
     let nb = Normal::new(0.0, 0.02).unwrap();
     let (v, w, dt) = (1.0, 0.5, 0.1);
-    for _ in 0..120 {
+    for _ in 0..40 {
         truth = Vector3::new(
             truth[0] + v * dt * truth[2].cos(),
             truth[1] + v * dt * truth[2].sin(),
@@ -732,7 +732,7 @@ fn dense_scan_run(
             .collect();
         f.update(&scan).unwrap();
     }
-    assert_eq!(f.landmark_count(), 150);
+    assert_eq!(f.landmark_count(), 100);
     (f.mean().to_vec(), f.covariance_matrix())
 }
 

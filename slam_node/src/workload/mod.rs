@@ -56,7 +56,10 @@ pub fn synthetic_observation(k: usize) -> Observation {
 /// A filter with `landmarks` mapped landmarks whose pose has moved once, so the robot
 /// is correlated with the whole map as after a real run.
 pub fn filter_with_map(landmarks: usize) -> EkfSlam {
-    filter_with_map_using(landmarks, bench_config(AssociationMode::Known).dense_kernel())
+    filter_with_map_using(
+        landmarks,
+        bench_config(AssociationMode::Known).dense_kernel(),
+    )
 }
 
 /// [`filter_with_map`] whose updates run on `kernel`.
