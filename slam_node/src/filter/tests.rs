@@ -677,7 +677,7 @@ fn retune_takes_noise_and_gates_and_keeps_the_estimate() {
     assert_eq!(retuned.gates().mahalanobis_threshold, 9.0);
 }
 
-/// A run over a ring of 100 landmarks, most of them in view of every scan (up to ~200
+/// A run over a ring of 100 landmarks, all in view of every scan (200
 /// measurement rows: big enough for the fast kernel to block and use its threads), on
 /// `kernel` and `jacobians`; returns the final mean and covariance.
 fn dense_scan_run(
@@ -721,7 +721,7 @@ fn dense_scan_run(
             .filter_map(|(id, &(lx, ly))| {
                 let (dx, dy) = (lx - truth[0], ly - truth[1]);
                 let r = (dx * dx + dy * dy).sqrt();
-                (r < 13.0).then(|| {
+                (r < 15.0).then(|| {
                     obs(
                         r + nr.sample(&mut rng),
                         wrap_angle(dy.atan2(dx) - truth[2] + nb.sample(&mut rng)),
