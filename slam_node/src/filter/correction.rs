@@ -26,7 +26,7 @@ pub(crate) struct RowBlock {
 
 /// Floating-point operations of one correction of `m` rows from point landmarks (five
 /// non-zero entries in each row of `H`: three robot, two landmark) in a state of dimension
-/// `n`, counting the work the algebra of [`EkfSlam::joint_correction`] needs:
+/// `n`, counting the work the algebra of the batched correction (this module) needs:
 /// ```text
 /// B = P Hᵀ            2·5·n·m      S = H B_c + R     2·5·m²      S = L Lᵀ     m³/3
 /// Vᵀ = L⁻¹ Bᵀ         n·m²         Dᵀ = L V'ᵀ − Bᵀ   n·m²        Eᵀ = L⁻¹ Dᵀ  n·m²
