@@ -37,6 +37,11 @@ pub struct DenseKernel {
 /// handing work to the pool costs a few microseconds, as much as ~10⁵ flops.
 const PARALLEL_MIN_FLOPS: f64 = 4e6;
 
+/// An update of P by fewer columns than this runs on the calling thread: at 2·k flops per
+/// 16 bytes of P read and written it is bound by memory bandwidth, and a second thread
+/// only contended for it (measured slower at k = 20 than one thread, `docs/benchmarks.md`).
+const PARALLEL_MIN_UPDATE_RANK: usize = 64;
+
 impl DenseKernel {
     /// The single-threaded reference kernel.
     pub const REFERENCE: Self = Self {
@@ -77,6 +82,11 @@ pub(crate) fn fast_upper_product(
     let n = a.nrows();
     let dst = MatMut::from_column_major_slice_with_stride_mut(buffer, n, n, stride);
     let flops = (n * (n + 1) * a.ncols()) as f64;
+    let par = if a.ncols() < PARALLEL_MIN_UPDATE_RANK {
+        Par::Seq
+    } else {
+        kernel.par(flops)
+    };
     tri_matmul(
         dst,
         BlockStructure::TriangularUpper,
@@ -86,7 +96,7 @@ pub(crate) fn fast_upper_product(
         view(c_t),
         BlockStructure::Rectangular,
         1.0,
-        kernel.par(flops),
+        par,
     );
 }
 
