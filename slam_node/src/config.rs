@@ -315,7 +315,7 @@ pub struct FilterConfig {
     pub range_noise_fraction: f64,
     /// Linear-algebra kernel of the scan update (see [`crate::dense`]): `fast` (faer,
     /// threaded) or `reference` (the original single-threaded nalgebra path). Both give
-    /// the same estimate to rounding. Default `fast`.
+    /// the same estimate to rounding. Default `reference`.
     #[serde(default, skip_serializing_if = "Kernel::is_default")]
     pub kernel: Kernel,
     /// Workers of the `fast` kernel (≤ [`MAX_KERNEL_THREADS`]); 0 = every available core,

@@ -18,9 +18,11 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum Kernel {
     /// nalgebra and matrixmultiply, single-threaded, dense `H` (the original code path).
+    /// The default while the shipped reports are the ones it made: they reproduce bit for
+    /// bit only on this kernel.
+    #[default]
     Reference,
     /// faer, over `threads` workers, with the sparsity of `H` exploited.
-    #[default]
     Fast,
 }
 

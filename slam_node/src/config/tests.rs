@@ -39,16 +39,16 @@ fn kernel_keys_read_and_default_to_fast_on_every_core() {
         "motion_model": "odometry",
         "motion_noise_std": {"v_mps": 0.1, "omega_radps": 0.05},
         "observation_noise_std": {"range_m": 0.1, "bearing_rad": 0.02},
-        "kernel": "reference",
+        "kernel": "fast",
         "kernel_threads": 1
     }"#;
     let parsed: FilterConfig = serde_json::from_str(json).unwrap();
-    assert_eq!(parsed.kernel, Kernel::Reference);
+    assert_eq!(parsed.kernel, Kernel::Fast);
     assert_eq!(parsed.dense_kernel().threads, 1);
     let back: FilterConfig =
         serde_json::from_value(serde_json::to_value(&parsed).unwrap()).unwrap();
     assert_eq!(back, parsed);
-    assert_eq!(base().kernel, Kernel::Fast);
+    assert_eq!(base().kernel, Kernel::Reference);
     assert_eq!(base().kernel_threads, 0);
 }
 
