@@ -26,6 +26,7 @@ sim_node:
       state_topics: [slam/state]  # after a scan, wait until these report it (slam_node: map_publish_rate_hz 0 makes this fast)
       window_steps: 20
       timeout_s: 10.0        # warn and go on after waiting this long for a lagging estimator
+      wait_for_publishers: false  # before the first sample, wait (match_timeout_s) for a publisher on every topic above
     linger_s: 1.0            # after the last step, with exit_when_done
     exit_when_done: false    # false: keep the latched ground truth up until Ctrl-C
     evaluate: true           # run the evaluator (ground truth vs slam/pose + slam/state)

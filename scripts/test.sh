@@ -6,7 +6,9 @@
 #
 # The tests that open DDS sockets are `#[ignore]`d, so a plain `cargo test` outside the
 # namespace lists them as ignored instead of passing them untested; here they run with
-# `--include-ignored` (each first checks that only `lo` is visible).
+# `--include-ignored` (each first checks that only `lo` is visible). tests/two_hosts.rs
+# goes one level further: it makes two child namespaces of this one, joined by a veth pair
+# (with `unshare`, `nsenter` and `ip`), and runs the slam_node and sim_node binaries in them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

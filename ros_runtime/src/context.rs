@@ -9,6 +9,11 @@
 //! * `ROS_AUTOMATIC_DISCOVERY_RANGE` (ROS 2 Iron and later) limits discovery: `SUBNET`
 //!   (default when unset or empty), `LOCALHOST`, `OFF`, `SYSTEM_DEFAULT`. The deprecated
 //!   `ROS_LOCALHOST_ONLY=1` still means `LOCALHOST`, as rcl does in Jazzy.
+//! * `ROS_STATIC_PEERS` (Iron and later): `;`-separated IPv4 addresses or host names of
+//!   other machines to discover by unicast. RustDDS 0.15.1 announces a participant only
+//!   by multicast and to same-host unicast ports, with no setting for other unicast
+//!   destinations, so the value is checked and the peers are named in a warning, not used:
+//!   across machines, discovery needs multicast (`SUBNET`, the default).
 //!
 //! A localhost-only participant is restricted with RustDDS'
 //! `DomainParticipantBuilder::with_only_networks([127.0.0.1])`: only loopback is used for
@@ -17,7 +22,7 @@
 //! documents that this is not a hard ACL — its unicast sockets still bind to `0.0.0.0` — so
 //! tests that must not touch real interfaces still need a private network namespace.
 
-use std::net::{IpAddr, Ipv4Addr};
+use std::net::{IpAddr, Ipv4Addr, ToSocketAddrs};
 
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::{Context, Node, NodeOptions};
@@ -121,6 +126,78 @@ fn resolve_discovery_range(
     parse_discovery_range(range)
 }
 
+/// Parses a `ROS_STATIC_PEERS` value (`None` = unset): `;`-separated entries, each an IPv4
+/// address or a host name (resolved here, to its IPv4 addresses); blank entries are
+/// skipped, as rcl does. A bad entry is an error rather than rcl's warning, so that typos
+/// are noticed. IPv6 peers are refused: RustDDS' discovery sockets are IPv4 only.
+pub fn parse_static_peers(value: Option<&str>) -> Result<Vec<IpAddr>, RuntimeError> {
+    let mut peers: Vec<IpAddr> = Vec::new();
+    for entry in value.unwrap_or_default().split(';').map(str::trim) {
+        if entry.is_empty() {
+            continue;
+        }
+        let bad = |reason: &str| RuntimeError::InvalidStaticPeer {
+            entry: entry.to_owned(),
+            reason: reason.to_owned(),
+        };
+        let found: Vec<IpAddr> = match entry.parse::<IpAddr>() {
+            Ok(IpAddr::V4(a)) => vec![IpAddr::V4(a)],
+            Ok(IpAddr::V6(_)) => return Err(bad("IPv6 peers are not supported (RustDDS)")),
+            Err(_) if is_host_name(entry) => (entry, 0)
+                .to_socket_addrs()
+                .map_err(|e| bad(&format!("cannot resolve the host name: {e}")))?
+                .map(|a| a.ip())
+                .filter(IpAddr::is_ipv4)
+                .collect(),
+            Err(_) => return Err(bad("neither an IPv4 address nor a host name")),
+        };
+        if found.is_empty() {
+            return Err(bad("the host name has no IPv4 address"));
+        }
+        for ip in found {
+            if !peers.contains(&ip) {
+                peers.push(ip);
+            }
+        }
+    }
+    Ok(peers)
+}
+
+/// RFC 1123 host name syntax: dot-separated labels of letters, digits and inner hyphens,
+/// not all digits (a malformed dotted address such as `300.1.2.3` is no name to look up).
+fn is_host_name(s: &str) -> bool {
+    s.len() <= 253
+        && !s.bytes().all(|b| b.is_ascii_digit() || b == b'.')
+        && s.split('.').all(|label| {
+            !label.is_empty()
+                && label.len() <= 63
+                && label
+                    .bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'-')
+                && !label.starts_with('-')
+                && !label.ends_with('-')
+        })
+}
+
+/// Checks `ROS_STATIC_PEERS` and warns that the peers cannot be used (see the module
+/// documentation); rcl ignores them with `ROS_LOCALHOST_ONLY=1` or
+/// `ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`, and so do we, silently.
+fn warn_static_peers(range: DiscoveryRange) -> Result<(), RuntimeError> {
+    let peers = parse_static_peers(env_var("ROS_STATIC_PEERS").as_deref())?;
+    let localhost_only = env_var("ROS_LOCALHOST_ONLY");
+    if peers.is_empty()
+        || localhost_only.as_deref().map(str::trim) == Some("1")
+        || range == DiscoveryRange::Off
+    {
+        return Ok(());
+    }
+    log::warn!(
+        "ROS_STATIC_PEERS {peers:?} not used: RustDDS cannot announce this participant to \
+         unicast peers; other machines are found by multicast (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET)"
+    );
+    Ok(())
+}
+
 /// What [`make_context`] needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ContextSettings {
@@ -131,8 +208,8 @@ pub struct ContextSettings {
 }
 
 impl ContextSettings {
-    /// Settings from `ROS_DOMAIN_ID`, `ROS_AUTOMATIC_DISCOVERY_RANGE` and
-    /// `ROS_LOCALHOST_ONLY`. Callers with their own "localhost only" option can `|=` it into
+    /// Settings from `ROS_DOMAIN_ID`, `ROS_AUTOMATIC_DISCOVERY_RANGE`, `ROS_STATIC_PEERS`
+    /// and `ROS_LOCALHOST_ONLY`. Callers with their own "localhost only" option can `|=` it into
     /// [`ContextSettings::localhost_only`].
     pub fn from_env() -> Result<ContextSettings, RuntimeError> {
         let domain_id = domain_id_from_env()?;
@@ -143,6 +220,7 @@ impl ContextSettings {
                  restricting it to localhost instead"
             );
         }
+        warn_static_peers(range)?;
         Ok(ContextSettings {
             domain_id,
             localhost_only: range.is_localhost_only(),

@@ -27,6 +27,14 @@ pub enum RuntimeError {
         /// The raw value of the variable.
         value: String,
     },
+    /// `ROS_STATIC_PEERS` holds an entry that is no usable peer address.
+    #[error("invalid ROS_STATIC_PEERS entry `{entry}`: {reason}")]
+    InvalidStaticPeer {
+        /// The entry (one of the `;`-separated addresses).
+        entry: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// RustDDS could not create the participant, or ros2-client could not wrap it.
     #[error("creating the DDS participant for ROS domain {domain_id} failed: {source}")]
     Participant {

@@ -36,6 +36,7 @@ Parameters (ROS 2 YAML `sim_node: ros__parameters:`, e.g. config/sim_node.yaml, 
   match_timeout_s     ... at most this long (0 = forever)                    [60.0]
   flow_control.pose_topics / .state_topics    estimator outputs to pace on   [[slam/pose] / [slam/state]]
   flow_control.window_steps / .timeout_s                                     [20 / 10.0]
+  flow_control.wait_for_publishers  wait for the estimator outputs first    [false]
   linger_s, exit_when_done                                                   [1.0, false]
   evaluate, evaluator.namespaces                                             [true, [\"\"]]
 The options above override the parameters of the same name.
@@ -195,6 +196,7 @@ async fn run(args: RosArgs, cli: Cli) -> Result<(), Box<dyn std::error::Error>> 
     let mut setup = SimNodeSetup::new(identity, config.clone(), scenario);
     setup.args = args.clone();
     setup.log_level = args.log_level;
+    setup.wait_for_flow_publishers = config.flow_control.wait_for_publishers;
     setup.options = params.declare_on(ros2_client::NodeOptions::new().enable_rosout(true));
     // Tell the evaluators when the run is over, through a progress watch.
     let (progress_tx, mut progress_rx) = watch::channel(Default::default());

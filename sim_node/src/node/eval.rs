@@ -267,11 +267,16 @@ pub struct EvaluatorOutcome {
 
 /// The one-line summary of an outcome.
 pub fn summary_line(o: &EvaluatorOutcome) -> String {
-    let s = &o.summary;
+    summary_text(&o.label, &o.summary)
+}
+
+/// The one-line summary of `s` for the estimator `label` (also of an offline run's
+/// summary, which tests compare with a node's printed line).
+pub fn summary_text(label: &str, s: &Summary) -> String {
     format!(
         "{}: {} steps, final position error {:.3} m, heading error {:.2}°, map RMS {} \
          ({}/{} mapped), mean pose NEES {}, wrong associations {}",
-        o.label,
+        label,
         s.steps,
         s.final_position_error_m,
         s.final_heading_error_deg.abs(),

@@ -66,6 +66,11 @@ pub struct FlowControlParams {
     /// How long to wait for a lagging estimator before warning and going on, s (0 = wait
     /// forever).
     pub timeout_s: f64,
+    /// Before the first sample, wait (up to `match_timeout_s`) until every pose and state
+    /// topic has a publisher. Without it, pacing starts only once they are discovered, and
+    /// the first steps can overtake an estimator whose outputs were found late (a slow
+    /// discovery, such as unicast to static peers).
+    pub wait_for_publishers: bool,
 }
 
 impl Default for FlowControlParams {
@@ -75,6 +80,7 @@ impl Default for FlowControlParams {
             state_topics: vec!["slam/state".into()],
             window_steps: 20,
             timeout_s: 10.0,
+            wait_for_publishers: false,
         }
     }
 }

@@ -264,6 +264,16 @@ struct Io {
 }
 
 impl Io {
+    /// The newest stamp published (see [`StampWatch::only_up_to`]).
+    fn published_up_to(&mut self, ns: i64) {
+        for w in &mut self.pose_watches {
+            w.only_up_to(ns);
+        }
+        for w in &mut self.state_watches {
+            w.only_up_to(ns);
+        }
+    }
+
     fn pacing<'a>(&'a mut self, node: &'a Node, timeout: Option<Duration>) -> Pacing<'a> {
         Pacing {
             node,
@@ -329,7 +339,7 @@ fn build(
         |m: &SlamState| m.header.stamp.to_nanos(),
     )?;
     let services = StepServices::create(node, args, params.start_paused)?;
-    Ok(Io {
+    let mut io = Io {
         odom,
         detections,
         truth_pose,
@@ -340,7 +350,9 @@ fn build(
         pose_watches,
         state_watches,
         services,
-    })
+    };
+    io.published_up_to(i64::MIN);
+    Ok(io)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -505,6 +517,7 @@ async fn simulate(
                 rosout,
             )
             .await?;
+        io.published_up_to(stamp.to_nanos());
         if let Some(id) = prediction_step {
             io.services.published(
                 id,

@@ -37,6 +37,75 @@ fn fmt_stamp(ns: i64) -> String {
 /// it is published anyway (s). Checked on the node's 50 ms tick.
 pub const POSE_SETTLE_S: f64 = 0.02;
 
+/// The rule for "time went backwards": an input stamped more than `threshold_ns` before
+/// the newest stamp taken so far, confirmed by the input after it being that far back as
+/// well. Smaller steps back are ordinary reordering (a late detection, a message overtaken
+/// on the network) and stay with the ordering queue; one stray old message is held and
+/// then dropped as out of order, so it cannot wipe the map. robot_localization resets its
+/// filter the same way when its clock jumps back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct TimeJumpRule {
+    /// 0 = never a jump.
+    pub threshold_ns: i64,
+    /// The newest stamp taken (ns) since the start or the last jump.
+    pub newest_ns: Option<i64>,
+    /// The stamp of the held input that may start a new run.
+    pub candidate_ns: Option<i64>,
+}
+
+/// What to do with an input, by [`TimeJumpRule::observe`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum TimeStep {
+    /// Take it.
+    Take,
+    /// Hold it: it may be the first input of a new run.
+    Hold,
+    /// The held input was a stray: take it as it is (it is out of order), then this one.
+    Release,
+    /// Time jumped back this far (ns) at the held input: start over, take the held input,
+    /// then this one.
+    Jump(i64),
+}
+
+impl TimeJumpRule {
+    pub fn new(threshold_s: f64) -> TimeJumpRule {
+        TimeJumpRule {
+            threshold_ns: (threshold_s * 1e9).round() as i64,
+            newest_ns: None,
+            candidate_ns: None,
+        }
+    }
+
+    /// Takes the stamp of the next input.
+    pub fn observe(&mut self, stamp_ns: i64) -> TimeStep {
+        let back = self.newest_ns.map_or(0, |n| n.saturating_sub(stamp_ns));
+        if self.threshold_ns > 0 && back > self.threshold_ns {
+            return match self.candidate_ns.take() {
+                None => {
+                    self.candidate_ns = Some(stamp_ns);
+                    TimeStep::Hold
+                }
+                Some(first) => {
+                    let jump = self.newest_ns.unwrap_or(first).saturating_sub(first);
+                    self.newest_ns = Some(first.max(stamp_ns));
+                    TimeStep::Jump(jump)
+                }
+            };
+        }
+        self.newest_ns = self.newest_ns.max(Some(stamp_ns));
+        match self.candidate_ns.take() {
+            Some(_) => TimeStep::Release,
+            None => TimeStep::Take,
+        }
+    }
+}
+
+/// An input held by the time-jump rule.
+enum HeldInput {
+    Odometry(Box<Odometry>),
+    Detections(ObservationRangeBearing, f64),
+}
+
 /// Filter, ordering queue, counters and output state.
 pub(crate) struct Core {
     pub settings: SlamNodeSettings,
@@ -83,6 +152,10 @@ pub(crate) struct Core {
     pub paused: bool,
     /// `/tf_static` and `/tf`: the pose of a detection's frame in `base_frame`.
     pub tf: TfBuffer,
+    /// Detects jumps back in time of the input stamps.
+    time_jump: TimeJumpRule,
+    /// The input the rule holds.
+    held: Option<HeldInput>,
 }
 
 fn queue_config(settings: &SlamNodeSettings) -> QueueConfig {
@@ -112,6 +185,7 @@ impl Core {
             fallback_noise: settings.filter.observation_noise_std,
         };
         let path = PathBuffer::new(n.path_max_length);
+        let time_jump = TimeJumpRule::new(n.time_jump_reset_s);
         Ok(Core {
             settings,
             filter,
@@ -139,6 +213,8 @@ impl Core {
             inspecting: false,
             paused: false,
             tf: TfBuffer::default(),
+            time_jump,
+            held: None,
         })
     }
 
@@ -190,6 +266,61 @@ impl Core {
              the estimate restarts at initial_pose {:?} with the next odometry",
             self.settings.node.initial_pose
         ))
+    }
+
+    /// Runs an input's stamp through the time-jump rule; `true` = process the input now
+    /// (after whatever the rule released), `false` = it is held.
+    fn admit(&mut self, stamp_ns: i64, hold: impl FnOnce() -> HeldInput) -> bool {
+        let newest = self.time_jump.newest_ns;
+        match self.time_jump.observe(stamp_ns) {
+            TimeStep::Take => {}
+            TimeStep::Hold => {
+                self.held = Some(hold());
+                return false;
+            }
+            TimeStep::Release => self.replay_held(),
+            TimeStep::Jump(back_ns) => {
+                self.start_over_after_jump(back_ns, newest);
+                self.replay_held();
+            }
+        }
+        true
+    }
+
+    fn replay_held(&mut self) {
+        match self.held.take() {
+            Some(HeldInput::Odometry(m)) => self.process_odometry(&m),
+            Some(HeldInput::Detections(m, now_s)) => self.process_detections(&m, now_s),
+            None => {}
+        }
+    }
+
+    /// Time jumped back `back_ns` from `newest_ns`: start over as `~/reset` does. Unlike
+    /// `~/reset`, the outputs' stamps restart too: the new run's stamps are older than the
+    /// ones published, and suppressing them would silence the node.
+    fn start_over_after_jump(&mut self, back_ns: i64, newest_ns: Option<i64>) {
+        let cleared = match self.reset() {
+            Ok(m) => m,
+            Err(e) => {
+                self.warnings.push(("time_jump", e));
+                return;
+            }
+        };
+        self.last_pose_ns = None;
+        self.newest_detections_ns = None;
+        self.counters.time_jump_resets += 1;
+        let newest = newest_ns.unwrap_or_default();
+        self.warnings.push((
+            "time_jump",
+            format!(
+                "time jumped back {:.3} s (input stamped {} after {}; time_jump_reset_s = {}): \
+                 {cleared}",
+                back_ns as f64 * 1e-9,
+                fmt_stamp(newest - back_ns),
+                fmt_stamp(newest),
+                self.settings.node.time_jump_reset_s
+            ),
+        ));
     }
 
     /// Writes the map to `filename` (`~/save_map`; the format of [`crate::map_file`]).
@@ -313,6 +444,17 @@ impl Core {
 
     /// One odometry message.
     pub fn on_odometry(&mut self, msg: &Odometry) {
+        if self.settings.node.odometry_source != OdometrySource::Tf
+            && !self.admit(convert::stamp_ns(&msg.header.stamp), || {
+                HeldInput::Odometry(Box::new(msg.clone()))
+            })
+        {
+            return;
+        }
+        self.process_odometry(msg);
+    }
+
+    fn process_odometry(&mut self, msg: &Odometry) {
         self.counters.odometry_received += 1;
         let n = &self.settings.node;
         if n.odometry_source == OdometrySource::Tf {
@@ -356,6 +498,15 @@ impl Core {
 
     /// One detections message, received at `now_s` (monotonic seconds).
     pub fn on_detections(&mut self, msg: &ObservationRangeBearing, now_s: f64) {
+        if !self.admit(convert::stamp_ns(&msg.header.stamp), || {
+            HeldInput::Detections(msg.clone(), now_s)
+        }) {
+            return;
+        }
+        self.process_detections(msg, now_s);
+    }
+
+    fn process_detections(&mut self, msg: &ObservationRangeBearing, now_s: f64) {
         self.counters.detection_messages_received += 1;
         if self.paused {
             self.counters.ignored_while_paused += 1;

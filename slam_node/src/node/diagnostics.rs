@@ -146,6 +146,8 @@ pub struct Counters {
     /// `TFMessage`s received on `/tf` (with `use_tf_for_detections`; the node's own map →
     /// odom among them).
     pub transform_messages: u64,
+    /// Filter resets because an input's stamp jumped back in time (`time_jump_reset_s`).
+    pub time_jump_resets: u64,
     /// Drops per reason (messages for whole-message reasons, detections otherwise).
     pub dropped: BTreeMap<DropReason, u64>,
 }
@@ -200,6 +202,9 @@ impl Counters {
                 ", {} input messages ignored while not active",
                 self.ignored_while_inactive
             ));
+        }
+        if self.time_jump_resets > 0 {
+            line.push_str(&format!(", {} time-jump resets", self.time_jump_resets));
         }
         if self.dropped.is_empty() {
             line.push_str(", nothing dropped");

@@ -89,6 +89,12 @@ pub struct NodeParams {
     /// applied with motion compensation if it is at most this far (s, in stamps) behind the
     /// last odometry, dropped otherwise.
     pub max_detection_latency_s: f64,
+    /// Two inputs in a row (odometry, detections) stamped more than this (s) before the
+    /// newest stamp the node has taken mean time went backwards (the data source
+    /// restarted, a bag replays from its start): the filter starts over, as after
+    /// `~/reset`, with the first of them; one such input alone is dropped as out of order.
+    /// Must exceed `max_detection_latency_s` (late detections are no jump); 0 = never.
+    pub time_jump_reset_s: f64,
     /// `best_effort` (matches every publisher) or `reliable` (matches reliable publishers
     /// only) for the `odom` and `landmark_detections` subscriptions.
     pub input_reliability: InputReliability,
@@ -132,6 +138,7 @@ impl Default for NodeParams {
             max_pending_detections: 100,
             max_detection_wait_s: 1.0,
             max_detection_latency_s: 1.0,
+            time_jump_reset_s: 3.0,
             input_reliability: InputReliability::BestEffort,
             odom_qos_depth: 1000,
             detections_qos_depth: 100,
@@ -186,12 +193,20 @@ impl NodeParams {
             ("path_publish_rate_hz", self.path_publish_rate_hz),
             ("max_detection_wait_s", self.max_detection_wait_s),
             ("max_detection_latency_s", self.max_detection_latency_s),
+            ("time_jump_reset_s", self.time_jump_reset_s),
             ("diagnostics_period_s", self.diagnostics_period_s),
             ("diagnostics_rate_hz", self.diagnostics_rate_hz),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{key} must be finite and ≥ 0, got {v}"));
             }
+        }
+        if self.time_jump_reset_s > 0.0 && self.time_jump_reset_s <= self.max_detection_latency_s {
+            return Err(format!(
+                "time_jump_reset_s ({}) must exceed max_detection_latency_s ({}): a detection \
+                 that late is applied, not a jump back in time (0 turns the reset off)",
+                self.time_jump_reset_s, self.max_detection_latency_s
+            ));
         }
         for (key, v, min) in [
             ("path_max_length", self.path_max_length, 1),

@@ -5,7 +5,7 @@
 use std::time::Duration;
 
 use futures::StreamExt;
-use ros2_client::{Node, Publisher, Subscription, WriteError};
+use ros2_client::{MessageInfo, Node, Publisher, Subscription, WriteError};
 use serde::Serialize;
 
 use ros_runtime::logging::{RateLimitedLog, Rosout};
@@ -68,6 +68,11 @@ pub(in crate::node) struct StampWatch<M: 'static> {
     pub(in crate::node) subscription: Subscription<M>,
     stamp_ns: fn(&M) -> i64,
     latest_ns: Option<i64>,
+    /// Stamps above this are ignored (`None`: none are): see [`StampWatch::only_up_to`].
+    ceiling_ns: Option<i64>,
+    /// Wall-clock time (ns since the epoch) the watch was made: messages written before
+    /// it (by their DDS source timestamp) are an earlier run's, see [`StampWatch::note`].
+    since_ns: i64,
 }
 
 impl<M: msgs::RosMessage + serde::de::DeserializeOwned + 'static> StampWatch<M> {
@@ -93,20 +98,43 @@ impl<M: msgs::RosMessage + serde::de::DeserializeOwned + 'static> StampWatch<M> 
                     subscription,
                     stamp_ns,
                     latest_ns: None,
+                    ceiling_ns: None,
+                    since_ns: wall_clock_ns(),
                 })
             })
             .collect()
     }
 
-    fn note(&mut self, msg: &M) {
+    /// From now on, ignore stamps above `ns`, the newest stamp the publishing node has sent
+    /// (`i64::MIN` before its first): an estimator's output stamped later cannot answer
+    /// this run's data. It comes from an earlier run (a latched topic's history after the
+    /// publisher restarted) and would otherwise release the flow control at once.
+    pub(in crate::node) fn only_up_to(&mut self, ns: i64) {
+        self.ceiling_ns = Some(ns);
+    }
+
+    /// Takes the stamp of `msg`, unless it cannot answer this run's data: stamped later
+    /// than anything published yet, or written before the watch existed. RustDDS hands a
+    /// new reader a latched writer's history even when the reader is volatile, and after
+    /// the publishing node restarts that history is the previous run's outputs. (The second
+    /// rule compares the writer's clock with ours: across machines it assumes synchronized
+    /// clocks, else the first answers of a run are missed and the pacing waits them out.)
+    fn note(&mut self, msg: &M, info: &MessageInfo) {
         let ns = (self.stamp_ns)(msg);
+        if self.ceiling_ns.is_some_and(|c| ns > c)
+            || info
+                .source_timestamp()
+                .is_some_and(|t| t.to_nanos() < self.since_ns)
+        {
+            return;
+        }
         self.latest_ns = Some(self.latest_ns.map_or(ns, |l| l.max(ns)));
     }
 
     /// Takes everything queued; returns the latest stamp seen so far.
     pub(in crate::node) fn drain(&mut self) -> Option<i64> {
-        while let Ok(Some((msg, _))) = self.subscription.take() {
-            self.note(&msg);
+        while let Ok(Some((msg, info))) = self.subscription.take() {
+            self.note(&msg, &info);
         }
         self.latest_ns
     }
@@ -143,8 +171,8 @@ impl<M: msgs::RosMessage + serde::de::DeserializeOwned + 'static> StampWatch<M> 
                 futures::pin_mut!(stream);
                 tokio::time::timeout(slice, stream.next()).await
             };
-            if let Ok(Some(Ok((msg, _)))) = msg {
-                self.note(&msg);
+            if let Ok(Some(Ok((msg, info)))) = msg {
+                self.note(&msg, &info);
             }
         }
     }
@@ -162,6 +190,12 @@ impl<M: msgs::RosMessage + serde::de::DeserializeOwned + 'static> StampWatch<M> 
         }
         (true, !self.wait_for(target_ns, timeout).await)
     }
+}
+
+fn wall_clock_ns() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX))
 }
 
 pub(in crate::node) fn secs(s: f64) -> Option<Duration> {

@@ -387,3 +387,140 @@ fn odometry_from_tf_gives_the_pose_delta_estimate_and_the_topic_is_ignored() {
         .iter()
         .any(|(k, m)| *k == "odometry_topic_ignored" && m.contains("odometry_source is tf")));
 }
+
+#[test]
+fn the_time_jump_rule() {
+    let s = 1_000_000_000;
+    let mut r = TimeJumpRule::new(3.0);
+    assert_eq!(r.observe(10 * s), TimeStep::Take);
+    assert_eq!(r.observe(12 * s), TimeStep::Take);
+    // Back by the threshold or less: reordering, not a jump; the newest stamp stays.
+    assert_eq!(r.observe(9 * s), TimeStep::Take);
+    assert_eq!(r.newest_ns, Some(12 * s));
+    // Back by more, once: held; the next input on the old timeline releases it.
+    assert_eq!(r.observe(2 * s), TimeStep::Hold);
+    assert_eq!(r.observe(12 * s + 1), TimeStep::Release);
+    assert_eq!(r.newest_ns, Some(12 * s + 1));
+    // Back by more, twice: time jumped back at the first of them, and restarts there.
+    assert_eq!(r.observe(s), TimeStep::Hold);
+    assert_eq!(r.observe(s + 5), TimeStep::Jump(11 * s + 1));
+    assert_eq!(r.newest_ns, Some(s + 5));
+    assert_eq!(r.observe(s + 6), TimeStep::Take);
+    // The confirming input may be the older of the two.
+    assert_eq!(r.observe(1000 * s), TimeStep::Take, "forward is no jump");
+    assert_eq!(r.observe(7 * s), TimeStep::Hold);
+    assert_eq!(r.observe(6 * s), TimeStep::Jump(993 * s));
+    assert_eq!(r.newest_ns, Some(7 * s));
+    // 0 turns the rule off.
+    let mut off = TimeJumpRule::new(0.0);
+    off.observe(1000 * s);
+    assert_eq!(off.observe(0), TimeStep::Take);
+    assert_eq!(off.observe(0), TimeStep::Take);
+}
+
+/// Drives one run: odometry every 0.1 s for 3 s, a scan of two landmarks every 0.5 s.
+fn drive(c: &mut Core) {
+    for k in 0..=30 {
+        let t = f64::from(k) * 0.1;
+        c.on_odometry(&odom(t, 0.5));
+        if k % 5 == 0 {
+            c.on_detections(&dets(t, vec![(3.0 - 0.5 * t, 0.2, 1), (4.0, -0.3, 2)]), 0.0);
+        }
+    }
+}
+
+#[test]
+fn a_jump_back_in_time_resets_the_filter_and_the_next_run_equals_a_fresh_one() {
+    let mut fresh = Core::new(settings(), None).unwrap();
+    drive(&mut fresh);
+    assert_eq!(fresh.counters.time_jump_resets, 0);
+
+    let mut c = Core::new(settings(), None).unwrap();
+    // A first, longer run up to t = 20 s, then the source restarts at 0.
+    for k in 0..=200 {
+        c.on_odometry(&odom(f64::from(k) * 0.1, 0.3));
+    }
+    c.on_detections(&dets(20.0, vec![(2.0, 0.0, 7)]), 0.0);
+    assert_eq!(c.filter.landmark_count(), 1);
+    let published = c.pose_output(c.estimate_stamp(Time::ZERO));
+    assert_eq!(published.header.stamp, Time::from_secs_f64(20.0));
+    c.take_warnings();
+    drive(&mut c);
+    assert_eq!(c.counters.time_jump_resets, 1);
+    let warnings = c.take_warnings();
+    let jump: Vec<_> = warnings.iter().filter(|(k, _)| *k == "time_jump").collect();
+    assert_eq!(jump.len(), 1, "{warnings:?}");
+    assert!(
+        jump[0].1.contains("time jumped back 20.000 s"),
+        "{}",
+        jump[0].1
+    );
+    assert_eq!(
+        c.counters.dropped_total(),
+        0,
+        "{}",
+        c.counters.summary_line()
+    );
+    assert!(c.counters.summary_line().contains(", 1 time-jump resets"));
+    // The second run's estimate is the fresh run's, bit for bit, and its poses go out
+    // although their stamps are older than the first run's.
+    assert_eq!(c.filter.mean(), fresh.filter.mean());
+    assert_eq!(
+        c.filter.covariance_matrix(),
+        fresh.filter.covariance_matrix()
+    );
+    assert_eq!(c.filter.landmark_count(), 2);
+    let stamp = c.estimate_stamp(Time::ZERO);
+    assert_eq!(stamp, Time::from_secs_f64(3.0));
+    assert!(c.pose_due(stamp, 0.0, true));
+}
+
+#[test]
+fn small_steps_back_are_no_jump() {
+    let mut c = Core::new(settings(), None).unwrap();
+    for k in 0..=30 {
+        c.on_odometry(&odom(f64::from(k) * 0.1, 0.5));
+    }
+    // A detection 0.8 s late is applied with motion compensation, odometry 2 s back is
+    // dropped as out of order: neither resets.
+    c.on_detections(&dets(2.2, vec![(2.0, 0.1, 1)]), 0.0);
+    c.on_odometry(&odom(1.0, 0.5));
+    assert_eq!(c.counters.time_jump_resets, 0);
+    assert_eq!(c.counters.applied_late, 1);
+    assert_eq!(
+        c.counters.dropped(DropReason::OdometryStampNotIncreasing),
+        1
+    );
+    assert_eq!(c.filter.landmark_count(), 1);
+}
+
+#[test]
+fn one_stray_old_message_is_dropped_not_a_reset() {
+    let mut c = Core::new(settings(), None).unwrap();
+    for k in 0..=100 {
+        c.on_odometry(&odom(f64::from(k) * 0.1, 0.5));
+    }
+    c.on_detections(&dets(10.0, vec![(2.0, 0.1, 1)]), 0.0);
+    // A detection stamped 9 s back: held, then dropped once odometry goes on.
+    c.on_detections(&dets(1.0, vec![(2.0, 0.1, 2)]), 0.0);
+    assert_eq!(c.counters.detection_messages_received, 1, "held");
+    c.on_odometry(&odom(10.1, 0.5));
+    assert_eq!(c.counters.detection_messages_received, 2);
+    assert_eq!(c.counters.time_jump_resets, 0);
+    assert_eq!(
+        c.counters.dropped_total(),
+        1,
+        "{}",
+        c.counters.summary_line()
+    );
+    assert_eq!(c.filter.landmark_count(), 1);
+    // A stray odometry message likewise.
+    c.on_odometry(&odom(0.5, 0.5));
+    c.on_detections(&dets(10.1, vec![(2.0, 0.1, 1)]), 0.0);
+    assert_eq!(
+        c.counters.dropped(DropReason::OdometryStampNotIncreasing),
+        1
+    );
+    assert_eq!(c.counters.time_jump_resets, 0);
+    assert_eq!(c.counters.detection_messages_applied, 2);
+}

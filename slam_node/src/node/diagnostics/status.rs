@@ -190,6 +190,7 @@ impl StatusWindow {
                 "detection messages ignored while paused",
                 c.ignored_while_paused.to_string(),
             ),
+            KeyValue::new("time-jump resets", c.time_jump_resets.to_string()),
         ];
         if let Some(state) = s.lifecycle {
             values.push(KeyValue::new("lifecycle state", state));

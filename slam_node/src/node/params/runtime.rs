@@ -77,6 +77,7 @@ const FIXED_RANGES: &[(&str, Range)] = &[
     ("detections_qos_depth", Range::Int(1, i64::MAX)),
     ("max_detection_wait_s", Range::Float(0.0, f64::MAX)),
     ("max_detection_latency_s", Range::Float(0.0, f64::MAX)),
+    ("time_jump_reset_s", Range::Float(0.0, f64::MAX)),
     ("diagnostics_period_s", Range::Float(0.0, f64::MAX)),
     ("diagnostics_rate_hz", Range::Float(0.0, f64::MAX)),
 ];

@@ -93,6 +93,27 @@ fn unknown_and_invalid_parameters_fail_clearly() {
 }
 
 #[test]
+fn the_time_jump_threshold_must_exceed_the_detection_latency() {
+    for bad in ["1.0", "0.5", "-1.0"] {
+        let e = resolve(&["--ros-args", "-p", &format!("time_jump_reset_s:={bad}")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("time_jump_reset_s"), "{bad}: {e}");
+    }
+    let s = resolve(&["--ros-args", "-p", "time_jump_reset_s:=0.0"]).unwrap();
+    assert_eq!(s.node.time_jump_reset_s, 0.0);
+    let s = resolve(&[
+        "--ros-args",
+        "-p",
+        "time_jump_reset_s:=5.0",
+        "-p",
+        "max_detection_latency_s:=4.0",
+    ])
+    .unwrap();
+    assert_eq!(s.node.time_jump_reset_s, 5.0);
+}
+
+#[test]
 fn shipped_params_file_parses() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../config/slam_node.yaml");
     let s = resolve(&["--ros-args", "--params-file", path]).unwrap();
