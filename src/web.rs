@@ -24,7 +24,7 @@ use ros_runtime::{ContextSettings, NodeIdentity};
 use tokio::sync::watch;
 use tokio::task::JoinHandle;
 
-use bridge::{BridgeConfig, Topics};
+use bridge::{BridgeConfig, BridgeEnds, Topics};
 
 /// The port when `--port` is not given.
 pub const DEFAULT_PORT: u16 = 8080;
@@ -52,9 +52,43 @@ pub struct ViewArgs {
 pub struct WebView {
     /// `http://127.0.0.1:PORT/`.
     pub url: String,
+    settings: ContextSettings,
     stop: watch::Sender<bool>,
     server: JoinHandle<Result<(), server::WebError>>,
-    bridge: JoinHandle<Result<(), ros_runtime::RuntimeError>>,
+    bridge: RunningBridge,
+}
+
+/// The view's DDS node, running; it hands its ends back when it stops.
+struct RunningBridge {
+    stop: watch::Sender<bool>,
+    task: JoinHandle<(BridgeEnds, Result<(), ros_runtime::RuntimeError>)>,
+}
+
+async fn until(mut rx: watch::Receiver<bool>) {
+    let _ = rx.wait_for(|v| *v).await;
+}
+
+impl RunningBridge {
+    fn start(
+        settings: &ContextSettings,
+        cfg: BridgeConfig,
+        mut ends: BridgeEnds,
+    ) -> anyhow::Result<RunningBridge> {
+        let context = ros_runtime::make_context(settings)?;
+        let identity = NodeIdentity::new("web_view", "/")?;
+        let (stop, stop_rx) = watch::channel(false);
+        let task = tokio::spawn(async move {
+            let r = bridge::run_bridge(&context, identity, cfg, &mut ends, until(stop_rx)).await;
+            drop(context);
+            (ends, r)
+        });
+        Ok(RunningBridge { stop, task })
+    }
+
+    async fn stop(self) -> anyhow::Result<(BridgeEnds, Result<(), ros_runtime::RuntimeError>)> {
+        let _ = self.stop.send(true);
+        self.task.await.context("the view's DDS node")
+    }
 }
 
 impl WebView {
@@ -67,22 +101,38 @@ impl WebView {
     ) -> anyhow::Result<WebView> {
         let listener = server::bind(port).await?;
         let addr = listener.local_addr().context("the web server's address")?;
-        let context = ros_runtime::make_context(&settings)?;
         let (link, ends) = bridge::link();
         let (stop, stop_rx) = watch::channel(false);
-        let until = |mut rx: watch::Receiver<bool>| async move {
-            let _ = rx.wait_for(|v| *v).await;
-        };
-        let server = tokio::spawn(server::serve(listener, link, until(stop_rx.clone())));
-        let identity = NodeIdentity::new("web_view", "/")?;
-        let bridge_stop = until(stop_rx);
-        let bridge = tokio::spawn(async move {
-            let r = bridge::run_bridge(&context, identity, cfg, ends, bridge_stop).await;
-            drop(context);
-            r
-        });
+        let bridge = RunningBridge::start(&settings, cfg, ends)?;
+        let server = tokio::spawn(server::serve(listener, link, until(stop_rx)));
         Ok(WebView {
             url: format!("http://{addr}/"),
+            settings,
+            stop,
+            server,
+            bridge,
+        })
+    }
+
+    /// Replaces the view's DDS node by a fresh one on `cfg` (the demo's next run); the pages
+    /// stay connected. A new node, rather than a reset model, so that no sample of the
+    /// previous run that is still queued in a subscription can reach the new run's frames.
+    pub async fn restart_bridge(self, cfg: BridgeConfig) -> anyhow::Result<WebView> {
+        let WebView {
+            url,
+            settings,
+            stop,
+            server,
+            bridge,
+        } = self;
+        let (ends, result) = bridge.stop().await?;
+        if let Err(e) = result {
+            log::warn!("view: the previous run's DDS node ended with an error: {e}");
+        }
+        let bridge = RunningBridge::start(&settings, cfg, ends)?;
+        Ok(WebView {
+            url,
+            settings,
             stop,
             server,
             bridge,
@@ -92,8 +142,8 @@ impl WebView {
     /// Stops the server and the DDS node.
     pub async fn stop(self) -> anyhow::Result<()> {
         let _ = self.stop.send(true);
+        let (_, bridge) = self.bridge.stop().await?;
         let server = self.server.await.context("the web server task")?;
-        let bridge = self.bridge.await.context("the view's DDS node")?;
         server?;
         bridge?;
         Ok(())
@@ -153,6 +203,7 @@ pub fn main(args: ViewArgs) -> anyhow::Result<()> {
             total_steps: None,
             sensor_range_m: None,
             start_paused: None,
+            run: None,
             source: format!(
                 "attached to {} on domain {}{}",
                 args.namespace,

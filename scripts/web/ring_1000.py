@@ -7,19 +7,30 @@ one loop at a filter cost a debug build manages.
 
     python3 scripts/web/ring_1000.py > /tmp/ring_1000.yaml
     ekf-slam demo /tmp/ring_1000.yaml --web
+
+`--rate HZ` steps and scans HZ times a second instead (the same landmarks and loop): the
+real-time measurement with a release build uses `--rate 10`, a scan every 0.1 s.
 """
+import argparse
 import math
 import random
 
+ap = argparse.ArgumentParser()
+ap.add_argument("--rate", type=float, default=None,
+                help="steps and scans per second (default: 4 steps and 1 scan per second)")
+opts = ap.parse_args()
 rng = random.Random(1000)
-R, T, DT = 20.0, 128.0, 0.25
+R, T = 20.0, 128.0
+DT = 0.25 if opts.rate is None else 1.0 / opts.rate
+PERIOD = 1.0 if opts.rate is None else DT
+NAME = "ring_1000" if opts.rate is None else f"ring_1000_{opts.rate:g}hz"
 v = 2 * math.pi * R / T
 lines = []
 for i in range(1000):
     r = R + rng.uniform(-2.0, 2.0)
     a = rng.uniform(0, 2 * math.pi)
     lines.append(f"    - {{ id: {i + 1}, x_m: {r * math.cos(a):.3f}, y_m: {r * math.sin(a):.3f} }}")
-print(f"""name: ring_1000
+print(f"""name: {NAME}
 description: >-
   1,000 landmarks in a 4 m band around one loop of a 20 m circle (scripts/web/ring_1000.py):
   the lab view's frame-time measurement.
@@ -28,13 +39,13 @@ simulation:
   landmarks:
 {chr(10).join(lines)}
   initial_pose: {{ x_m: {R}, y_m: 0.0, theta_rad: {math.pi / 2!r} }}
-  dt_s: {DT}
+  dt_s: {DT!r}
   duration_s: {T}
   controls:
     constant: {{ v_mps: {v!r}, omega_radps: {v / R!r} }}
   odometry_noise_std: {{ v_mps: 0.05, omega_radps: 0.01 }}
   sensor:
-    period_s: 1.0
+    period_s: {PERIOD!r}
     max_range_m: 2.0
     min_range_m: 0.0
     fov_rad: {2 * math.pi!r}

@@ -23,7 +23,7 @@ use ros2_client::{Client, Context, Node, NodeOptions, ServiceMapping};
 use ros_runtime::{names::to_ros2_name, pubsub, qos, shutdown, NodeIdentity, RuntimeError};
 use tokio::sync::{mpsc, watch};
 
-use super::frame::ViewModel;
+use super::frame::{RunInfo, ViewModel};
 use super::play::{Command, GateClient, Service};
 
 /// How often frames go out at most.
@@ -88,6 +88,9 @@ pub struct BridgeConfig {
     pub start_paused: Option<bool>,
     /// Shown on the page: where the view is attached.
     pub source: String,
+    /// The demo's run, and where to ask for a new one with another seed: `None` when the
+    /// view does not run the simulator itself.
+    pub run: Option<(RunInfo, mpsc::Sender<u64>)>,
 }
 
 /// The bridge's ends for the web server.
@@ -148,12 +151,13 @@ fn create_client(node: &mut Node, service: &str) -> Result<TriggerClient, Runtim
     })
 }
 
-/// Runs the view's node `identity` on `context` until `stop` resolves.
+/// Runs the view's node `identity` on `context` until `stop` resolves. The ends stay the
+/// caller's, so that another node (the demo's next run) can take them over.
 pub async fn run_bridge(
     context: &Context,
     identity: NodeIdentity,
     cfg: BridgeConfig,
-    ends: BridgeEnds,
+    ends: &mut BridgeEnds,
     stop: impl Future<Output = ()>,
 ) -> Result<(), RuntimeError> {
     let mut node = ros_runtime::context::create_node(context, &identity, NodeOptions::new())?;
@@ -173,7 +177,7 @@ pub async fn run_bridge(
 async fn serve(
     node: &mut Node,
     cfg: BridgeConfig,
-    ends: BridgeEnds,
+    ends: &mut BridgeEnds,
     stop: impl Future<Output = ()>,
 ) -> Result<(), RuntimeError> {
     let t = &cfg.topics;
@@ -215,10 +219,14 @@ async fn serve(
     if let Some(r) = cfg.sensor_range_m {
         model.set_sensor_range(r);
     }
+    if let Some((run, _)) = &cfg.run {
+        model.set_run(*run);
+    }
+    let restart = cfg.run.as_ref().map(|(_, tx)| tx.clone());
     let mut gate = GateClient::new(cfg.start_paused);
     let BridgeEnds {
         frames,
-        mut commands,
+        commands,
         viewers,
     } = ends;
     let (done_tx, mut done_rx) = mpsc::channel::<CallResult>(8);
@@ -288,7 +296,18 @@ async fn serve(
                 let dt = model.dt_s().unwrap_or(0.1);
                 call(gate.answered(r, dt, Instant::now()));
             }
-            Some(cmd) = commands.recv() => call(gate.command(cmd)),
+            Some(cmd) = commands.recv() => match cmd {
+                Command::Restart { seed } => {
+                    if gate.restart(seed, restart.is_some()) {
+                        let sent = restart.as_ref().is_some_and(|tx| tx.try_send(seed).is_ok());
+                        if !sent {
+                            gate.controls.status =
+                                "the demo is not taking a new seed now; try again".into();
+                        }
+                    }
+                }
+                cmd => call(gate.command(cmd)),
+            },
             _ = play_timer => {}
             _ = async {}, if step_now => call(gate.play_step(Instant::now())),
             Some(Ok((m, _))) = state_stream.next() => model.on_state(&m),

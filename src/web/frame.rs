@@ -227,6 +227,22 @@ pub struct Controls {
     pub status: String,
 }
 
+/// Which run of the demo the frames belong to: a new seed starts a new run, and the page
+/// starts afresh when the ID changes. Absent when the view is attached to nodes it did not
+/// start (`ekf-slam view`), whose seed it cannot change.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunInfo {
+    /// Increases with every restart.
+    pub id: u64,
+    /// The simulator's seed, as text: a JavaScript number cannot hold every 64-bit one.
+    #[serde(serialize_with = "as_text")]
+    pub seed: u64,
+}
+
+fn as_text<S: serde::Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(v)
+}
+
 /// Everything the page shows at one moment.
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct Frame {
@@ -258,6 +274,8 @@ pub struct Frame {
     pub viewers: usize,
     /// Where the view is attached (domain, mode).
     pub source: String,
+    /// The demo's run (`None` when attached to a live robot).
+    pub run: Option<RunInfo>,
 }
 
 /// Accumulates the nodes' messages into the next [`Frame`].
@@ -320,6 +338,12 @@ impl ViewModel {
             self.frame.sensor.max_range_m = max_range_m;
             self.changed = true;
         }
+    }
+
+    /// The demo's run these messages belong to.
+    pub fn set_run(&mut self, run: RunInfo) {
+        self.frame.run = Some(run);
+        self.changed = true;
     }
 
     /// The step length, s: given, or the smallest gap between pose stamps seen so far.

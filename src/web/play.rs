@@ -13,6 +13,10 @@ use serde::Deserialize;
 
 use super::frame::Controls;
 
+/// The largest seed a page may ask for: the simulator node's `seed` parameter is a ROS 2
+/// integer (signed 64 bits).
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
 /// A page's request.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(tag = "cmd", rename_all = "snake_case")]
@@ -28,17 +32,53 @@ pub enum Command {
         /// Simulated seconds per wall-clock second.
         speed: f64,
     },
+    /// Start the run again from its beginning with this simulator seed (the demo only).
+    /// Read by [`parse_seed`], not by serde: the page sends the seed as text, since a
+    /// JavaScript number cannot hold every 64-bit integer.
+    #[serde(skip)]
+    Restart {
+        /// The new seed, `0..=MAX_SEED`.
+        seed: u64,
+    },
+}
+
+/// Reads a seed a page typed (a JSON string of decimal digits, or a JSON integer); the
+/// error is the message the page shows.
+pub fn parse_seed(value: Option<&serde_json::Value>) -> Result<u64, String> {
+    let range = format!("a seed is a whole number from 0 to {MAX_SEED}");
+    let text = match value {
+        None | Some(serde_json::Value::Null) => return Err(format!("no seed given: {range}")),
+        Some(serde_json::Value::String(s)) => s.trim().to_owned(),
+        Some(serde_json::Value::Number(n)) => n.to_string(),
+        Some(other) => return Err(format!("seed {other} is not a number: {range}")),
+    };
+    if text.is_empty() {
+        return Err(format!("enter a seed: {range}"));
+    }
+    if !text.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(format!("seed {text:?} is not a whole number: {range}"));
+    }
+    match text.parse::<u64>() {
+        Ok(seed) if seed <= MAX_SEED => Ok(seed),
+        _ => Err(format!("seed {text} is out of range: {range}")),
+    }
 }
 
 impl Command {
     /// Parses a page's JSON text; the error says what is accepted.
     pub fn parse(text: &str) -> Result<Command, String> {
-        let c: Command = serde_json::from_str(text).map_err(|e| {
+        let unknown = |e: &dyn std::fmt::Display| {
             format!(
                 "unknown command {text:?} ({e}); expected {{\"cmd\": \"pause\" | \"resume\" | \
-                 \"step\"}} or {{\"cmd\": \"play\", \"speed\": S}}"
+                 \"step\"}}, {{\"cmd\": \"play\", \"speed\": S}} or {{\"cmd\": \"restart\", \
+                 \"seed\": \"N\"}}"
             )
-        })?;
+        };
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| unknown(&e))?;
+        if value.get("cmd").and_then(|c| c.as_str()) == Some("restart") {
+            return parse_seed(value.get("seed")).map(|seed| Command::Restart { seed });
+        }
+        let c: Command = serde_json::from_value(value).map_err(|e| unknown(&e))?;
         if let Command::Play { speed } = c {
             if !(speed.is_finite() && speed > 0.0 && speed <= 1000.0) {
                 return Err(format!("play speed must be in (0, 1000], got {speed}"));
@@ -194,10 +234,35 @@ impl GateClient {
                 self.player = None;
                 Some(Service::Resume)
             }
+            // Not the gate's business: see [`GateClient::restart`].
+            Command::Restart { seed } => {
+                self.restart(seed, false);
+                None
+            }
         };
         self.in_flight = call;
         self.sync();
         call
+    }
+
+    /// A page asked for a new run with `seed`; `can_restart` when the program that serves
+    /// the view runs the simulator itself (the demo) and can start it again. Returns
+    /// whether to pass the request on. The view's play stops either way: the new run
+    /// starts paused.
+    pub fn restart(&mut self, seed: u64, can_restart: bool) -> bool {
+        if !self.controls.available || !can_restart {
+            self.controls.status =
+                "the seed is fixed here: only `ekf-slam demo --web`, which runs \
+                 the simulator itself, can restart it with another seed"
+                    .into();
+            return false;
+        }
+        self.player = None;
+        self.play_after_pause = None;
+        self.pending = None;
+        self.controls.status = format!("restarting the run with seed {seed}…");
+        self.sync();
+        true
     }
 
     /// The view's play wants a step now (`now` ≥ its due time); returns it once.

@@ -159,3 +159,28 @@ fn default_topics_follow_the_namespace() {
     let t = super::Topics::in_namespace("/robot2/");
     assert_eq!(t.pose, "/robot2/slam/pose");
 }
+
+#[tokio::test]
+async fn a_seed_from_a_page_reaches_the_bridge_and_a_bad_one_is_answered() {
+    let (port, mut ends, _stop) = start().await;
+    let url = format!("ws://127.0.0.1:{port}/ws");
+    let (mut a, _) = tokio_tungstenite::connect_async(&url).await.unwrap();
+    assert_eq!(next_text(&mut a).await, "{}");
+    for bad in [
+        r#"{"cmd":"restart","seed":"x1"}"#,
+        r#"{"cmd":"restart","seed":"18446744073709551616"}"#,
+        r#"{"cmd":"restart"}"#,
+    ] {
+        a.send(Message::Text(bad.into())).await.unwrap();
+        let reply: serde_json::Value = serde_json::from_str(&next_text(&mut a).await).unwrap();
+        let e = reply["error"].as_str().unwrap();
+        assert!(e.contains("0 to 9223372036854775807"), "{bad}: {e}");
+    }
+    a.send(Message::Text(r#"{"cmd":"restart","seed":"31"}"#.into()))
+        .await
+        .unwrap();
+    let cmd = tokio::time::timeout(Duration::from_secs(5), ends.commands.recv()).await;
+    assert_eq!(cmd.unwrap(), Some(Command::Restart { seed: 31 }));
+    // Nothing bad went through before it.
+    assert!(ends.commands.try_recv().is_err());
+}

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import BIN_DIR, CONFIG_DIR, wait_until
+from conftest import BIN_DIR, CONFIG_DIR, REPO, wait_until
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 if os.environ.get("CI") == "true":
@@ -137,6 +137,10 @@ READ = """(() => {
     mappedText: document.getElementById('mapped').textContent, evalT: v('eval-time'),
     rays: f ? f.sensor.rays.length : 0, update: !!(f && f.update),
     drawMs: window.__view ? window.__view.stats.drawMs.slice(-1)[0] : null,
+    run: f && f.run ? f.run.id : null, seed: f && f.run ? f.run.seed : null,
+    seedBox: !document.getElementById('seed-box').hidden,
+    seedMsg: document.getElementById('seed-msg').textContent,
+    seedBad: document.getElementById('seed-msg').classList.contains('bad'),
   };
 })()"""
 
@@ -271,6 +275,102 @@ def test_lab_view_in_chromium_shows_the_runs_numbers(launcher, tmp_path):
     assert "not every estimate arrived exactly" not in log, log
 
 
+def offline_rows(tmp_path, seed):
+    """`ekf-slam run lab_yard --seed SEED`: the per-step rows of the offline run."""
+    out = tmp_path / f"offline_{seed}"
+    r = subprocess.run([str(BIN_DIR / "ekf-slam"), "run", "lab_yard", "--seed", str(seed),
+                        "--out", str(out)], capture_output=True, text=True, timeout=120,
+                       cwd=REPO)
+    assert r.returncode == 0, r.stderr
+    return csv_rows(out / "steps_ekf_slam.csv")
+
+
+def submit_seed(page, text):
+    page.eval(f"document.getElementById('seed').value = {json.dumps(text)}")
+    click(page, "btn-seed")
+
+
+@pytest.mark.timeout(240)
+def test_a_new_seed_from_the_page_restarts_the_run_as_the_offline_run_of_that_seed(
+        launcher, tmp_path):
+    seed = 4242
+    rows = offline_rows(tmp_path, seed)
+    default_rows = offline_rows(tmp_path, 7)
+    port = free_port()
+    demo = launcher.start("ekf-slam", args=["demo", "lab_yard", "--web", "--port", str(port),
+                                            "--out", str(tmp_path / "out"), "--quiet",
+                                            "--domain", str(launcher.domain_id)], name="demo")
+    url = f"http://127.0.0.1:{port}/"
+
+    def up():
+        launcher.assert_alive()
+        try:
+            return http_json(url + "frame.json").get("controls", {}).get("available")
+        except OSError:
+            return None
+    wait_until(up, 60, "the demo's view", check=launcher.assert_alive)
+    browser = Browser(tmp_path)
+    try:
+        page = browser.page(url)
+        r = wait_until(lambda: (lambda r: r if r["controls"] and r["seq"] else None)(page.eval(READ)),
+                       30, "the page's first frame with controls")
+        assert r["seedBox"] and r["run"] == 1, r
+        first_seed = r["seed"]
+        # The first run goes a little way, so that a restart has something to throw away.
+        for _ in range(6):
+            step_once(page)
+
+        # Bad input: a clear message on the page, no request, no restart.
+        for text, why in [("abc", "not a whole number"), ("", "enter a seed"),
+                          ("-5", "not a whole number"),
+                          ("9223372036854775808", "out of range"),
+                          ("123456789012345678901234567890", "out of range")]:
+            submit_seed(page, text)
+            shown = page.eval(READ)
+            assert why in shown["seedMsg"] and shown["seedBad"], (text, shown["seedMsg"])
+        # A page that skips the checks (or a stale one) gets the server's answer.
+        page.eval("send({cmd: 'restart', seed: '12x'})")
+        wait_until(lambda: "not a whole number" in page.eval(READ)["seedMsg"], 10,
+                   "the server's answer to a bad seed")
+        time.sleep(0.5)
+        launcher.assert_alive()
+        assert page.eval(READ)["run"] == 1
+
+        submit_seed(page, f" {seed} ")
+        r = wait_until(
+            lambda: (lambda r: r if r["run"] == 2 and r["controls"] and r["seedBox"] else None)(
+                page.eval(READ)), 90, "the restarted run", check=launcher.assert_alive)
+        assert r["seed"] == str(seed) and first_seed != r["seed"], r
+        assert (r["time"] or 0.0) == 0.0, r
+        assert f"seed {seed}" in page.eval("document.getElementById('source').textContent")
+        # Nothing of the first run is left in the frame.
+        f = page.eval("window.__view.last")
+        assert len(f["belief"]["path"]) <= 1, f["belief"]["path"]
+        assert all(t <= 1e-9 for t, *_ in f["nees"] + f["nis"]), (f["nees"], f["nis"])
+
+        for _ in range(10):
+            step_once(page)
+        shown = settled(page, "the evaluation of the restarted run")
+        row = check_against_run(shown, rows, 0.25)
+        assert shown["time"] >= 2.0 and shown["mapped"] > 0, shown
+        # The seed matters: the scenario's own seed gives other numbers at that step.
+        other = default_rows[round(shown["evalT"] * 1e6)]
+        assert float(other["position_error_m"]) != float(row["position_error_m"])
+        # Stepping on still follows the offline run.
+        for _ in range(6):
+            step_once(page)
+        later = settled(page, "the evaluation after more steps")
+        assert later["evalT"] > shown["evalT"]
+        check_against_run(later, rows, 0.25)
+        page.close()
+    finally:
+        browser.close()
+    assert demo.alive()
+    assert demo.stop() == 0
+    log = demo.log_text()
+    assert "panicked" not in log
+
+
 @pytest.mark.timeout(60)
 def test_view_without_a_simulator_hides_the_controls(launcher, tmp_path):
     port = free_port()
@@ -290,13 +390,17 @@ def test_view_without_a_simulator_hides_the_controls(launcher, tmp_path):
     try:
         page = browser.page(url)
         r = wait_until(lambda: (lambda r: r if r["seq"] else None)(page.eval(READ)), 30, "a frame")
-        assert not r["controls"]
+        assert not r["controls"] and not r["seedBox"] and r["run"] is None
         assert not page.eval("document.getElementById('no-controls').hidden")
         # A command anyway (a stale page): answered, nothing breaks.
         page.eval("socket.send(JSON.stringify({cmd: 'step'}))")
         wait_until(lambda: "no simulator" in page.eval(READ)["status"] or
                    "no simulator" in http_json(url + "frame.json")["controls"]["status"],
                    10, "the answer to a step without a simulator")
+        # A seed anyway: refused with a reason, nothing restarts.
+        page.eval("socket.send(JSON.stringify({cmd: 'restart', seed: '3'}))")
+        wait_until(lambda: "seed is fixed" in http_json(url + "frame.json")["controls"]["status"],
+                   10, "the answer to a seed without a simulator")
         page.close()
     finally:
         browser.close()

@@ -17,6 +17,11 @@ window.__view = { stats, last: null };
 
 let socket = null;
 let bounds = null; // [xmin, ymin, xmax, ymax], only grows, so the map does not jump
+let runId = null; // the demo's run the page shows; a new one starts the page afresh
+let lastCmd = null;
+
+// The simulator node's seed parameter is a signed 64-bit integer.
+const MAX_SEED = 9223372036854775807n;
 
 function fmt(v, digits) {
   return v === null || v === undefined || !Number.isFinite(v) ? "–" : v.toFixed(digits);
@@ -46,14 +51,41 @@ function connect() {
   socket.onmessage = (ev) => {
     let msg;
     try { msg = JSON.parse(ev.data); } catch (e) { return; }
-    if (msg.error) { $("status").textContent = msg.error; $("source").textContent = msg.error; return; }
+    if (msg.error) {
+      $("status").textContent = msg.error;
+      if (lastCmd === "restart") seedMessage(msg.error, true);
+      else $("source").textContent = msg.error;
+      return;
+    }
     if (msg.seq === undefined) return;
     render(msg);
   };
 }
 function send(cmd) {
+  lastCmd = cmd.cmd;
   if (socket && socket.readyState === WebSocket.OPEN) socket.send(JSON.stringify(cmd));
 }
+function seedMessage(text, bad) {
+  $("seed-msg").textContent = text;
+  $("seed-msg").className = bad ? "small bad" : "small muted";
+}
+// The seed is checked here for a quick answer, and again by the server; it travels as
+// text, as a JavaScript number cannot hold every 64-bit integer.
+function checkSeed(text) {
+  const t = text.trim();
+  const range = `a seed is a whole number from 0 to ${MAX_SEED}`;
+  if (!t) return [null, `enter a seed: ${range}`];
+  if (!/^[0-9]+$/.test(t)) return [null, `seed "${t}" is not a whole number: ${range}`];
+  if (BigInt(t) > MAX_SEED) return [null, `seed ${t} is out of range: ${range}`];
+  return [BigInt(t).toString(), null];
+}
+$("seed-box").onsubmit = (ev) => {
+  ev.preventDefault();
+  const [seed, err] = checkSeed($("seed").value);
+  if (err) { seedMessage(err, true); return; }
+  seedMessage(`restarting with seed ${seed}…`, false);
+  send({ cmd: "restart", seed });
+};
 $("btn-play").onclick = () => send({ cmd: "play", speed: Number($("speed").value) });
 $("speed").onchange = () => { if (window.__view.last?.controls?.playing) $("btn-play").click(); };
 $("btn-pause").onclick = () => send({ cmd: "pause" });
@@ -65,6 +97,16 @@ function render(f) {
   const t0 = performance.now();
   window.__view.last = f;
   stats.lastSeq = f.seq;
+  const run = f.run ? f.run.id : null;
+  if (run !== runId) {
+    // Another run (a new seed): nothing of the previous one stays on the page.
+    if (runId !== null) {
+      bounds = null;
+      stats.drawMs.length = 0;
+      seedMessage(f.run ? `run ${f.run.id} with seed ${f.run.seed}, paused at t = 0` : "", false);
+    }
+    runId = run;
+  }
   $("source").textContent = f.source;
   setValue("time", f.time_s === null ? "–" : `${fmt(f.time_s, 2)} s`, f.time_s);
   const k = f.step === null ? "–" : String(f.step);
@@ -88,6 +130,13 @@ function render(f) {
   const c = f.controls;
   $("controls").hidden = !c.available;
   $("no-controls").hidden = c.available;
+  // The seed: only where the view runs the simulator itself (the demo).
+  $("seed-box").hidden = !(c.available && f.run);
+  if (f.run) {
+    $("run-id").textContent = String(f.run.id);
+    $("run-seed").textContent = f.run.seed;
+    $("seed").placeholder = f.run.seed;
+  }
   $("status").textContent = c.status || "";
   $("btn-play").classList.toggle("active", c.playing !== null);
   $("btn-pause").classList.toggle("active", c.paused === true && c.playing === null);

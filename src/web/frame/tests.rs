@@ -256,3 +256,19 @@ fn long_trajectories_are_thinned_but_keep_the_newest_point() {
     assert_eq!(path.last().unwrap()[0], (MAX_PATH_POINTS + 9) as f64);
     assert_eq!(path[0][0], 0.0);
 }
+
+#[test]
+fn the_run_and_its_seed_reach_the_page_exactly() {
+    let mut m = ViewModel::new(Some(0.25), Some(128), "demo".into());
+    let f = m.take_frame();
+    assert_eq!(f.run, None);
+    let json: serde_json::Value = serde_json::to_value(&f).unwrap();
+    assert!(json["run"].is_null());
+    // A seed beyond 2^53 would be rounded as a JSON number read by JavaScript.
+    let seed = super::super::play::MAX_SEED;
+    m.set_run(RunInfo { id: 2, seed });
+    assert!(m.changed());
+    let json: serde_json::Value = serde_json::to_value(m.take_frame()).unwrap();
+    assert_eq!(json["run"]["id"], 2);
+    assert_eq!(json["run"]["seed"], "9223372036854775807");
+}

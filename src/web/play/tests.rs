@@ -132,3 +132,58 @@ fn a_call_without_answer_ends_the_play_and_says_why() {
     assert!(g.controls.status.contains("no answer"));
     assert!(!g.play_ready(now));
 }
+
+#[test]
+fn a_seed_is_read_from_text_or_an_integer_and_bad_ones_say_why() {
+    let restart = |s: &str| Command::parse(&format!(r#"{{"cmd":"restart","seed":{s}}}"#));
+    assert_eq!(restart(r#""42""#), Ok(Command::Restart { seed: 42 }));
+    assert_eq!(restart(r#"" 7 ""#), Ok(Command::Restart { seed: 7 }));
+    assert_eq!(restart("0"), Ok(Command::Restart { seed: 0 }));
+    assert_eq!(
+        restart(r#""9223372036854775807""#),
+        Ok(Command::Restart { seed: MAX_SEED })
+    );
+    for (bad, why) in [
+        (r#""9223372036854775808""#, "out of range"),
+        (r#""99999999999999999999999""#, "out of range"),
+        (r#""abc""#, "not a whole number"),
+        (r#""-3""#, "not a whole number"),
+        (r#""1.5""#, "not a whole number"),
+        ("-3", "not a whole number"),
+        ("2.5", "not a whole number"),
+        (r#""""#, "enter a seed"),
+        ("null", "no seed"),
+        ("[1]", "not a number"),
+    ] {
+        let e = restart(bad).unwrap_err();
+        assert!(e.contains(why), "{bad}: {e}");
+        assert!(e.contains("0 to 9223372036854775807"), "{bad}: {e}");
+    }
+    let e = Command::parse(r#"{"cmd":"restart"}"#).unwrap_err();
+    assert!(e.contains("no seed"), "{e}");
+    // Not through serde's own tag: the seed is always validated.
+    assert!(Command::parse(r#"{"cmd":"Restart","seed":1}"#).is_err());
+}
+
+#[test]
+fn a_restart_goes_on_only_where_the_simulator_can_be_started_again() {
+    let mut g = GateClient::new(Some(true));
+    // No simulator: refused, and said so.
+    assert!(!g.restart(5, true));
+    assert!(g.controls.status.contains("only `ekf-slam demo --web`"));
+    g.attached("/sim_node");
+    // A live simulator that the view did not start (`ekf-slam view`).
+    assert!(!g.restart(5, false));
+    assert!(g.controls.status.contains("seed is fixed"));
+    // The demo: passed on, and the view's play stops.
+    assert_eq!(g.command(Command::Play { speed: 2.0 }), None);
+    assert_eq!(g.controls.playing, Some(2.0));
+    assert!(g.restart(5, true));
+    assert_eq!(g.controls.playing, None);
+    assert!(
+        g.controls.status.contains("seed 5"),
+        "{}",
+        g.controls.status
+    );
+    assert!(!g.play_ready(Instant::now()));
+}
