@@ -137,12 +137,10 @@ pub(super) fn main(
                     "ekf-slam demo: the bag holds the first run only; not recording the next"
                 );
             }
-            if !args.quiet {
-                eprintln!(
-                    "ekf-slam demo: restarting {} with seed {} (run {run_id})",
-                    cfg.scenario.name, cfg.seed
-                );
-            }
+            eprintln!(
+                "ekf-slam demo: restarting {} with seed {} (run {run_id})",
+                cfg.scenario.name, cfg.seed
+            );
             view = view
                 .restart_bridge(bridge_config(&cfg, run_id, restart_tx.clone())?)
                 .await?;

@@ -124,7 +124,8 @@ class Browser:
 
 
 READ = """(() => {
-  if (!document.getElementById('controls')) return {seq: null, controls: false, status: '', time: null, viewers: null};
+  // window.__view exists once app.js ran, that is once the whole page is parsed.
+  if (!window.__view) return {seq: null, controls: false, status: '', time: null, viewers: null};
   const v = (id) => { const d = document.getElementById(id).dataset.value; return d === undefined ? null : Number(d); };
   const f = window.__view && window.__view.last;
   return {
@@ -366,8 +367,10 @@ def test_a_new_seed_from_the_page_restarts_the_run_as_the_offline_run_of_that_se
     finally:
         browser.close()
     assert demo.alive()
-    assert demo.stop() == 0
+    # Ctrl-C in the middle of a run: the demo says it was interrupted, as without --web.
+    assert demo.stop() == 1
     log = demo.log_text()
+    assert "interrupted" in log and "restarting lab_yard with seed 4242 (run 2)" in log, log
     assert "panicked" not in log
 
 
