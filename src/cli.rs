@@ -42,6 +42,19 @@ pub struct RunArgs {
     /// simulator.
     #[command(flatten)]
     pub bag: crate::bag_cmd::BagInputArgs,
+    /// Write the run's estimator inputs (odometry, detections) and truth to this text file
+    /// (format in `ekf_slam::runner::inputs`), for running another SLAM implementation on
+    /// the same data. Simulated scenarios, one run.
+    #[arg(long, value_name = "FILE", conflicts_with = "bag")]
+    pub inputs: Option<PathBuf>,
+    /// Write EKF-SLAM's final pose and map to this text file (format in
+    /// `ekf_slam::runner::inputs`). Simulated scenarios, one run.
+    #[arg(long, value_name = "FILE", conflicts_with = "bag")]
+    pub estimate: Option<PathBuf>,
+    /// Print EKF-SLAM's filter time (predictions and updates only) as one JSON object on
+    /// stderr. Simulated scenarios, one run.
+    #[arg(long, conflicts_with = "bag")]
+    pub filter_time: bool,
 }
 
 /// `ekf-slam experiments`.
@@ -109,6 +122,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         return crate::cli_dataset::run(&path, args);
     }
     let scenario = Scenario::load_arg(scenario_arg)?;
+    if args.inputs.is_some() || args.estimate.is_some() || args.filter_time {
+        return run_instrumented(&scenario, args);
+    }
     let seed = args.seed.unwrap_or(scenario.seed);
     let runs = args.runs as usize;
     let bar = (runs > 1).then(|| progress_bar(runs as u64, &scenario.name));
@@ -126,6 +142,95 @@ pub fn run(args: RunArgs) -> Result<()> {
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
     print_run(&mc, &out, args.json)
+}
+
+/// Writes a run's inputs file as the simulator goes; keeps the first write error.
+struct InputsFile<'a> {
+    scenario: &'a Scenario,
+    writer: std::io::BufWriter<std::fs::File>,
+    error: Option<std::io::Error>,
+}
+
+impl InputsFile<'_> {
+    fn keep(&mut self, result: std::io::Result<()>) {
+        if let Err(e) = result {
+            self.error.get_or_insert(e);
+        }
+    }
+}
+
+impl ekf_slam::runner::InputSink for InputsFile<'_> {
+    fn start(&mut self, initial_pose: [f64; 3], truth: &[sim_node::TrueLandmark]) {
+        let r = ekf_slam::runner::inputs::write_header(
+            &mut self.writer,
+            self.scenario,
+            initial_pose,
+            truth,
+        );
+        self.keep(r);
+    }
+    fn step(&mut self, k: usize, step: &sim_node::SimStep) {
+        let r = ekf_slam::runner::inputs::write_step(&mut self.writer, k, step);
+        self.keep(r);
+    }
+}
+
+/// `ekf-slam run SCENARIO [--inputs FILE] [--estimate FILE] [--filter-time]`: one
+/// simulated run, its inputs and final estimate written and/or its filter timed, then
+/// the usual files and table.
+fn run_instrumented(scenario: &Scenario, args: RunArgs) -> Result<()> {
+    use std::io::Write;
+    anyhow::ensure!(
+        args.runs == 1,
+        "--inputs, --estimate and --filter-time are about one run: --runs does not apply"
+    );
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let mut file = match &args.inputs {
+        Some(path) => Some(InputsFile {
+            scenario,
+            writer: std::io::BufWriter::new(
+                std::fs::File::create(path)
+                    .with_context(|| format!("creating {}", path.display()))?,
+            ),
+            error: None,
+        }),
+        None => None,
+    };
+    let sink = file
+        .as_mut()
+        .map(|f| f as &mut dyn ekf_slam::runner::InputSink);
+    let (run, filter_time) = ekf_slam::runner::run_timed(scenario, seed, sink)
+        .with_context(|| format!("running scenario `{}`", scenario.name))?;
+    if let Some(mut f) = file {
+        if let Some(e) = f.error {
+            return Err(e).context("writing the inputs file");
+        }
+        f.writer.flush().context("writing the inputs file")?;
+    }
+    if let Some(path) = &args.estimate {
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        );
+        ekf_slam::runner::inputs::write_estimate(&mut w, run.method(Method::EkfSlam))
+            .and_then(|()| w.flush())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if args.filter_time {
+        let steps = run.method(Method::EkfSlam).steps.len();
+        let s = filter_time.as_secs_f64();
+        eprintln!(
+            "{}",
+            serde_json::json!({
+                "filter_time_s": s,
+                "steps": steps,
+                "filter_us_per_step": 1e6 * s / steps.max(1) as f64,
+            })
+        );
+    }
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name));
+    print_run(&monte_carlo::of_single_run(run), &out, args.json)
 }
 
 /// Writes the files of a run and prints its table (or its `--json` object).

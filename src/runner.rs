@@ -22,9 +22,11 @@
 pub mod association;
 pub mod bag;
 pub mod bearing_only;
+pub mod inputs;
 pub mod trace;
 
 use std::collections::HashMap;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 use sim_node::evaluator::{
@@ -234,6 +236,8 @@ impl RunResult {
 struct Track {
     filter: EkfSlam,
     scoring: Scoring,
+    /// Wall time spent in the filter's predictions and updates (not the scoring).
+    filter_time: Duration,
 }
 
 /// The evaluator of one estimator and what it recorded: scores a filter after each
@@ -269,6 +273,7 @@ impl Track {
         Ok(Track {
             scoring: Scoring::new(method, &config, truth, steps),
             filter,
+            filter_time: Duration::ZERO,
         })
     }
 
@@ -287,6 +292,9 @@ impl Track {
             source,
         };
         let model = self.filter.config().motion_model;
+        // Converting the inputs is timed too: another implementation timed on the same
+        // data also has to bring them into its own types.
+        let started = Instant::now();
         self.filter
             .predict(&adapter::motion_input(&step.odometry, model))
             .map_err(err)?;
@@ -298,6 +306,7 @@ impl Track {
             ),
             None => None,
         };
+        self.filter_time += started.elapsed();
         self.scoring
             .score(&self.filter, step, report.as_ref(), observe)
     }
@@ -442,7 +451,7 @@ pub fn run_probed(
     seed: u64,
     probe: &mut StepProbe<'_>,
 ) -> Result<RunResult, RunError> {
-    run_with(scenario, seed, probe, None)
+    run_with(scenario, seed, probe, None, None).map(|(r, _)| r)
 }
 
 /// [`run`], handing every scan update's inspection of EKF-SLAM to `trace` (inspection
@@ -452,7 +461,27 @@ pub fn run_traced(
     seed: u64,
     trace: &mut TraceSink<'_>,
 ) -> Result<RunResult, RunError> {
-    run_with(scenario, seed, &mut |_, _, _| {}, Some(trace))
+    run_with(scenario, seed, &mut |_, _, _| {}, Some(trace), None).map(|(r, _)| r)
+}
+
+/// Receives the header of a run's inputs file, then every simulator step
+/// (`ekf-slam run --inputs`, [`inputs`]).
+pub trait InputSink {
+    /// The run's initial pose and true landmarks, before the first step.
+    fn start(&mut self, initial_pose: [f64; 3], truth: &[TrueLandmark]);
+    /// Simulator step `k` (0-based).
+    fn step(&mut self, k: usize, step: &SimStep);
+}
+
+/// [`run`], also handing the simulator's output to `inputs` and returning the wall time
+/// EKF-SLAM's filter calls took (its predictions and updates with their input
+/// conversion; not the simulator, the baseline or the scoring).
+pub fn run_timed(
+    scenario: &Scenario,
+    seed: u64,
+    inputs: Option<&mut dyn InputSink>,
+) -> Result<(RunResult, Duration), RunError> {
+    run_with(scenario, seed, &mut |_, _, _| {}, None, inputs)
 }
 
 fn run_with(
@@ -460,10 +489,14 @@ fn run_with(
     seed: u64,
     probe: &mut StepProbe<'_>,
     mut trace: Option<&mut TraceSink<'_>>,
-) -> Result<RunResult, RunError> {
+    mut inputs: Option<&mut dyn InputSink>,
+) -> Result<(RunResult, Duration), RunError> {
     let mut sim = Simulator::new(&scenario.simulation, seed)?;
     let initial_pose = sim.initial_pose();
     let truth = sim.landmarks().to_vec();
+    if let Some(sink) = inputs.as_deref_mut() {
+        sink.start(initial_pose, &truth);
+    }
     let n = sim.total_steps() as usize;
     let mut tracks = Method::ALL
         .iter()
@@ -478,6 +511,9 @@ fn run_with(
     }
     let mut k = 0;
     while let Some(step) = sim.step() {
+        if let Some(sink) = inputs.as_deref_mut() {
+            sink.step(k, &step);
+        }
         for t in &mut tracks {
             t.step(&step, |_, _, _| {})?;
             if let (Some(sink), true) = (trace.as_deref_mut(), traced(t)) {
@@ -489,7 +525,11 @@ fn run_with(
         }
         k += 1;
     }
-    Ok(RunResult {
+    let filter_time = tracks
+        .iter()
+        .find(|t| traced(t))
+        .map_or(Duration::ZERO, |t| t.filter_time);
+    let result = RunResult {
         scenario: scenario.name.clone(),
         seed,
         initial_pose,
@@ -498,5 +538,6 @@ fn run_with(
             .into_iter()
             .map(|t| t.scoring.finish(&t.filter))
             .collect(),
-    })
+    };
+    Ok((result, filter_time))
 }
