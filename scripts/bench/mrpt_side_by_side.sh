@@ -8,8 +8,9 @@
 # clock starts). The three run in turn, ROUNDS times, so that they share the machine's
 # load; the median per implementation is printed. Then the maps' accuracy against truth.
 #
-#   scripts/bench/mrpt_side_by_side.sh [LANDMARKS] [ROUNDS] [OUT_DIR]
+#   [KERNEL=fast] scripts/bench/mrpt_side_by_side.sh [LANDMARKS] [ROUNDS] [OUT_DIR]
 #
+# KERNEL sets our filter's `kernel` key (default: the scenario's, i.e. `reference`).
 # Needs Debian's libmrpt-dev (2.5.x), cmake, a C++17 compiler, and a release build of
 # ekf-slam (cargo build --release -p ekf-slam --bin ekf-slam).
 set -euo pipefail
@@ -26,6 +27,10 @@ driver=$out/build/mrpt_kfslam
 
 yaml=$(python3 "$here/scripts/bench/pythonrobotics_side_by_side.py" --scenario-only \
     --landmarks "$n" --out "$out")
+if [[ -n ${KERNEL:-} ]]; then
+    # `filter:` is the scenario's last section, so an appended key lands in it.
+    printf '  kernel: %s\n' "$KERNEL" >>"$yaml"
+fi
 inputs=$out/inputs_$n.txt
 
 times=$out/times_$n.jsonl
