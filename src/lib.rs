@@ -19,6 +19,8 @@
 //!   scored against the landmark survey after alignment;
 //! * [`calibrate`] — noise calibration on a dataset by maximum likelihood of the
 //!   innovations;
+//! * [`fuzz`] — `ekf-slam fuzz`: seeded hostile and mutated messages through the slam
+//!   node's decoders, checks, stamp ordering and filter, no DDS;
 //! * [`demo`] — `ekf-slam demo`: the ROS 2 nodes in one process over DDS;
 //! * [`web`] — `ekf-slam view` and `demo --web`: the lab page live in a browser, fed over
 //!   DDS;
@@ -39,6 +41,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod dataset_run;
 pub mod demo;
+pub mod fuzz;
 pub mod monte_carlo;
 pub mod output;
 pub mod plot;

@@ -5,6 +5,7 @@
 mod bag_cmd;
 mod cli;
 mod cli_dataset;
+mod fuzz_cmd;
 mod stress_cmd;
 
 use clap::{Parser, Subcommand};
@@ -49,6 +50,10 @@ enum Command {
     /// Randomized stress suite: seeded random worlds, paths, noise and sensors, judged
     /// for panics, NaN, a covariance that is not PSD, and divergence.
     Stress(stress_cmd::StressArgs),
+    /// Fuzz the slam node's inputs without DDS: hostile messages and mutated CDR bytes
+    /// through its decoders, checks, stamp ordering and filter; counts rejections by
+    /// reason, panics and NaN.
+    Fuzz(fuzz_cmd::FuzzArgs),
     /// EKF variants (plain, iterated, first-estimates, invariant) on every scenario and
     /// the stress suite, and the unknown-ID defaults; writes docs/estimators.md.
     Estimators(ekf_slam::reports::estimators::EstimatorsArgs),
@@ -68,6 +73,7 @@ fn main() -> anyhow::Result<()> {
         Command::Play(args) => bag_cmd::play(args),
         Command::ExportBag(args) => cli_dataset::export_bag(args),
         Command::Stress(args) => stress_cmd::stress(args),
+        Command::Fuzz(args) => fuzz_cmd::fuzz(args),
         Command::Association(args) => {
             for p in ekf_slam::reports::association::generate(&args)? {
                 println!("wrote {}", p.display());

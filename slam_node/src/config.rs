@@ -176,6 +176,20 @@ pub struct ObservationNoiseStd {
     pub bearing_rad: f64,
 }
 
+/// Whether `sigma` can be a measurement's σ: finite, positive, and with a variance `σ²`
+/// that is a normal float (a subnormal σ squares to 0, a σ of 1e160 to ∞; either turns the
+/// innovation covariance singular or infinite).
+pub fn usable_std(sigma: f64) -> bool {
+    sigma.is_finite() && sigma > 0.0 && (sigma * sigma).is_normal()
+}
+
+impl ObservationNoiseStd {
+    /// Both σ pass [`usable_std`].
+    pub fn is_usable(&self) -> bool {
+        usable_std(self.range_m) && usable_std(self.bearing_rad)
+    }
+}
+
 /// σ of the initial pose; all zero when the start pose is supplied exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]

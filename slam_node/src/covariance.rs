@@ -117,6 +117,21 @@ impl JointCovariance {
     /// Robot block of a prediction: `P_rr ← F P_rr Fᵀ + Q`, and `P_rm ← F P_rm` deferred.
     /// `f` must have the shear form of a planar motion Jacobian (checked in debug builds).
     pub fn apply_robot_motion(&mut self, f: &Matrix3<f64>, q: &Matrix3<f64>) {
+        self.apply_robot_motion_unchecked(f, q);
+    }
+
+    /// Whether [`Self::apply_robot_motion`] with `f`, `q` keeps the robot block and the
+    /// deferred shear finite: a finite but enormous step (a pose jump of 1e300 m) would
+    /// otherwise put ∞ into `P`, and the NaN that follows into every update after it.
+    pub fn robot_motion_is_finite(&self, f: &Matrix3<f64>, q: &Matrix3<f64>) -> bool {
+        let prr = Matrix3::from_fn(|i, j| self.get(i, j));
+        let new = f * prr * f.transpose() + q;
+        new.iter().all(|v| v.is_finite())
+            && (self.pending_shear.0 + f[(0, 2)]).is_finite()
+            && (self.pending_shear.1 + f[(1, 2)]).is_finite()
+    }
+
+    fn apply_robot_motion_unchecked(&mut self, f: &Matrix3<f64>, q: &Matrix3<f64>) {
         debug_assert!(
             f[(0, 0)] == 1.0 && f[(1, 1)] == 1.0 && f[(2, 2)] == 1.0,
             "motion Jacobian must have a unit diagonal"

@@ -29,7 +29,8 @@ pub struct SensorSetup {
 /// Why an observation was not used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum RejectReason {
-    /// NaN or ∞ in range or bearing.
+    /// NaN or ∞ in range or bearing, or in the landmark a first sighting would place (a
+    /// finite but enormous range or mount offset).
     NonFinite,
     /// Range below zero.
     NegativeRange,

@@ -288,8 +288,10 @@ impl SpatialIndex {
         let reach = bound.radius(range_m, self.max_sigma_m) + self.slack_m;
         let (cx0, cy0) = self.cell_of(&(p - Vector2::new(reach, reach)));
         let (cx1, cy1) = self.cell_of(&(p + Vector2::new(reach, reach)));
-        let span = |a: i64, b: i64| (b - a + 1).max(0) as u128;
-        if span(cx0, cx1) * span(cy0, cy1) > 2 * self.cells.len() as u128 {
+        // Far-off points saturate their cells at i64::MIN/MAX: the span is taken in i128
+        // so that such a square is simply "more cells than are occupied".
+        let span = |a: i64, b: i64| (i128::from(b) - i128::from(a) + 1).max(0) as u128;
+        if span(cx0, cx1).saturating_mul(span(cy0, cy1)) > 2 * self.cells.len() as u128 {
             // The square covers more cells than are occupied: walk the occupied ones.
             for items in self.cells.values() {
                 self.filter_cell(items, p, range_m, bound, out);
@@ -321,3 +323,6 @@ impl SpatialIndex {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

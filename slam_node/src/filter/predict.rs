@@ -20,6 +20,13 @@ impl EkfSlam {
             step.f[(0, 2)] = -(step.pose[1] - self.prior_position.y);
             step.f[(1, 2)] = step.pose[0] - self.prior_position.x;
         }
+        if !(step.pose.iter().all(|v| v.is_finite())
+            && self.cov.robot_motion_is_finite(&step.f, &step.q_pose))
+        {
+            return Err(FilterError::Numerical(format!(
+                "the motion {input:?} takes the pose or its covariance beyond floating point"
+            )));
+        }
         self.prior_position = Vector2::new(step.pose[0], step.pose[1]);
         self.cov.apply_robot_motion(&step.f, &step.q_pose);
         self.mean[0] = step.pose[0];

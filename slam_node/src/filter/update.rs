@@ -37,13 +37,9 @@ impl EkfSlam {
             return self.update_bearing_only(observations, sensor);
         }
         let noise = &sensor.noise;
-        if !(noise.range_m.is_finite()
-            && noise.range_m > 0.0
-            && noise.bearing_rad.is_finite()
-            && noise.bearing_rad > 0.0)
-        {
+        if !noise.is_usable() {
             return Err(FilterError::InvalidInput(format!(
-                "sensor noise must be finite and > 0, got {noise:?}"
+                "sensor noise must be finite and > 0 with a normal variance, got {noise:?}"
             )));
         }
         let prior_pose = self.pose();
@@ -162,8 +158,13 @@ impl EkfSlam {
                     continue;
                 }
                 let o = &observations[i];
-                self.add_landmark(id, o.range_m, o.bearing_rad, sensor);
-                outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: id });
+                outcomes[i] = Some(if self.add_landmark(id, o.range_m, o.bearing_rad, sensor) {
+                    ObservationOutcome::Initialized { landmark_id: id }
+                } else {
+                    ObservationOutcome::Rejected {
+                        reason: RejectReason::NonFinite,
+                    }
+                });
             }
         }
         let outcomes: Vec<ObservationOutcome> = outcomes
@@ -218,7 +219,17 @@ pub(super) fn row_block(
 impl EkfSlam {
     /// Places a landmark from its first sighting:
     /// `L = g(x_r, z)`, `P_LL = G_r P_rr G_rᵀ + G_z R G_zᵀ`, `P_Lx = G_r P_r·`.
-    fn add_landmark(&mut self, id: u32, range_m: f64, bearing_rad: f64, sensor: &SensorSetup) {
+    ///
+    /// `false` (nothing placed) when `L` or its covariance is not finite: a finite but
+    /// enormous range or mount offset overflows them, and ∞ in `P` would become NaN in
+    /// every update after.
+    fn add_landmark(
+        &mut self,
+        id: u32,
+        range_m: f64,
+        bearing_rad: f64,
+        sensor: &SensorSetup,
+    ) -> bool {
         let inv = inverse_observation(&self.pose_vec(), range_m, bearing_rad, &sensor.mount);
         let r = self.range_bearing_noise(sensor).at(range_m);
         let robot_cols = self.cov.gather_columns(&[0, 1, 2]); // n × 3 = P_·r = P_r·ᵀ
@@ -227,6 +238,13 @@ impl EkfSlam {
         let prr = self.pose_covariance();
         let block = inv.g_robot * prr * inv.g_robot.transpose()
             + inv.g_measurement * r * inv.g_measurement.transpose();
+        let finite = |v: &f64| v.is_finite();
+        if !(inv.landmark.iter().all(finite)
+            && block.iter().all(finite)
+            && cross.iter().all(finite))
+        {
+            return false;
+        }
         let offset = self.cov.dim();
         if let Some(ins) = self.inspector.as_deref_mut() {
             ins.created.push(super::inspect::NewLandmark {
@@ -253,5 +271,6 @@ impl EkfSlam {
             observations: 1,
             kind: FeatureKind::Point,
         });
+        true
     }
 }

@@ -131,7 +131,7 @@ pub struct Counters {
     /// Detection messages that arrived after newer odometry and were applied with their
     /// sensor mount moved back along the motion since their stamp.
     pub applied_late: u64,
-    /// Detection messages whose own sensor σ was unusable (≤ 0 or not finite), so the
+    /// Detection messages whose own sensor σ was unusable (≤ 0, not finite, or squaring to 0 or ∞), so the
     /// filter's `observation_noise_std` was used instead.
     pub sensor_noise_fallbacks: u64,
     /// Prediction steps run (one odometry interval may be split at detection stamps).

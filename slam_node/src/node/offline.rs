@@ -5,8 +5,12 @@
 
 use tokio::sync::mpsc;
 
+use std::collections::BTreeMap;
+
+use msgs::geometry_msgs::PoseWithCovarianceStamped;
 use msgs::mrpt_msgs::ObservationRangeBearing;
 use msgs::nav_msgs::Odometry;
+use msgs::tf2_msgs::TFMessage;
 
 use super::core::Core;
 use super::diagnostics::Counters;
@@ -55,6 +59,39 @@ impl OfflineSlamNode {
         self.core.on_detections(msg, now_s);
     }
 
+    /// One `TFMessage` from `/tf_static` (`is_static`) or `/tf`.
+    pub fn on_tf(&mut self, msg: &TFMessage, is_static: bool) {
+        self.core.on_tf(msg, is_static);
+    }
+
+    /// A message on `topic` whose bytes could not be decoded (counted as
+    /// [`DropReason::Undecodable`](super::diagnostics::DropReason::Undecodable)).
+    pub fn on_undecodable(&mut self, topic: &str, error: String) {
+        self.core.on_undecodable(topic, error);
+    }
+
+    /// A pose from `initialpose` or `~/set_pose`: the service's answer (`Err` = refused,
+    /// state unchanged).
+    pub fn set_pose(&mut self, msg: &PoseWithCovarianceStamped) -> Result<String, String> {
+        self.core.set_pose(msg)
+    }
+
+    /// `~/reset`.
+    pub fn reset(&mut self) -> Result<String, String> {
+        self.core.reset()
+    }
+
+    /// `~/pause` (`true`) or `~/resume` (`false`).
+    pub fn set_paused(&mut self, paused: bool) -> Result<String, String> {
+        self.core.set_paused(paused)
+    }
+
+    /// Settings changed at run time (`~/set_parameters`, as accepted by
+    /// [`RuntimeParams`](super::params::runtime::RuntimeParams)).
+    pub fn retune(&mut self, settings: SlamNodeSettings) -> Result<(), crate::filter::FilterError> {
+        self.core.retune(settings)
+    }
+
     /// Time passed without input (`now_s` as for [`Self::on_detections`]): releases
     /// detections that waited longer than `max_detection_wait_s`.
     pub fn on_tick(&mut self, now_s: f64) {
@@ -95,6 +132,17 @@ impl OfflineSlamNode {
     /// Detection messages still waiting for covering odometry.
     pub fn pending_detections(&self) -> usize {
         self.core.queue.pending()
+    }
+
+    /// Filter rejections of single detections by reason (`RejectReason::as_str`).
+    pub fn rejected_by_filter(&self) -> &BTreeMap<&'static str, u64> {
+        &self.core.rejected_by_filter
+    }
+
+    /// As [`Self::take_warnings`], each with the key the live node rate-limits it under
+    /// (a [`DropReason::as_str`](super::diagnostics::DropReason::as_str) for drops).
+    pub fn take_keyed_warnings(&mut self) -> Vec<(&'static str, String)> {
+        self.core.take_warnings()
     }
 
     /// The warnings the live node would have logged, since the last call.

@@ -117,9 +117,9 @@ impl EkfSlam {
         sensor: &SensorSetup,
     ) -> Result<ScanReport, FilterError> {
         let sigma_b = sensor.noise.bearing_rad;
-        if !(sigma_b.is_finite() && sigma_b > 0.0) {
+        if !crate::config::usable_std(sigma_b) {
             return Err(FilterError::InvalidInput(format!(
-                "bearing noise σ must be finite and > 0, got {sigma_b}"
+                "bearing noise σ must be finite and > 0 with a normal variance, got {sigma_b}"
             )));
         }
         let r = sigma_b * sigma_b;

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use msgs::mrpt_msgs::{ObservationRangeBearing, SingleRangeBearingObservation};
 
 use super::{finite_pose, stamp_ns};
-use crate::config::ObservationNoiseStd;
+use crate::config::{usable_std, ObservationNoiseStd};
 use crate::filter::{Observation, SensorSetup};
 use crate::node::diagnostics::DropReason;
 use crate::node::tf_buffer::{planar, transform_from_parts, Transform3};
@@ -25,7 +25,7 @@ pub struct DetectionCheck {
     pub max_detections: usize,
     /// Used instead of the message's `sensor_std_range` / `sensor_std_yaw` when set.
     pub noise_override: Option<ObservationNoiseStd>,
-    /// Used when the message's σ is unusable (≤ 0 or not finite) and there is no override.
+    /// Used when the message's σ is unusable (not [`usable_std`]: ≤ 0, not finite, or a variance that is not a normal float) and there is no override.
     pub fallback_noise: ObservationNoiseStd,
 }
 
@@ -120,10 +120,9 @@ pub fn detections_from_msg_in_frame(
             SensorMount { x_m, y_m, yaw_rad }
         }
     };
-    let usable = |v: f64| v.is_finite() && v > 0.0;
     let (noise, noise_fallback) = match check.noise_override {
         Some(n) => (n, false),
-        None if usable(msg.sensor_std_range) && usable(msg.sensor_std_yaw) => (
+        None if usable_std(msg.sensor_std_range) && usable_std(msg.sensor_std_yaw) => (
             ObservationNoiseStd {
                 range_m: msg.sensor_std_range,
                 bearing_rad: msg.sensor_std_yaw,
