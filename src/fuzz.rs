@@ -79,8 +79,10 @@ pub struct Tally {
     pub panics: u64,
     /// Inputs after which the state or `P` held NaN or ∞.
     pub nan: u64,
-    /// Inputs after which `P` was asymmetric or had a negative variance.
-    pub bad_covariance: u64,
+    /// Inputs after which `P` was not symmetric.
+    pub asymmetric: u64,
+    /// Inputs after which `P` had a negative variance.
+    pub negative_variance: u64,
     /// Inputs after which more detections were pending than the bound.
     pub unbounded: u64,
     /// The first failures: `(input index, kind, mode, what)`.
@@ -108,14 +110,15 @@ impl Tally {
 
     /// Panics, non-finite states, bad covariances and unbounded queues together.
     pub fn failures_total(&self) -> u64 {
-        self.panics + self.nan + self.bad_covariance + self.unbounded
+        self.panics + self.nan + self.asymmetric + self.negative_variance + self.unbounded
     }
 
     fn fail(&mut self, index: u64, kind: Kind, bytes: bool, failure: Failure, what: String) {
         match failure {
             Failure::Panic => self.panics += 1,
             Failure::NonFinite => self.nan += 1,
-            Failure::BadCovariance => self.bad_covariance += 1,
+            Failure::Asymmetric => self.asymmetric += 1,
+            Failure::NegativeVariance => self.negative_variance += 1,
             Failure::Unbounded => self.unbounded += 1,
         }
         if self.failures.len() < 20 {
@@ -144,6 +147,8 @@ pub fn run(inputs: u64, seed: u64, mode: Mode) -> Tally {
     let mut session_index = 0u64;
     let mut session = Session::new(&profiles[0]);
     let mut left = SESSION_INPUTS;
+    // The session's last inputs, for the record of a failure that earlier inputs set up.
+    let mut recent: std::collections::VecDeque<String> = Default::default();
     for index in 0..inputs {
         if left == 0 {
             session.count_into(&mut tally);
@@ -185,21 +190,39 @@ pub fn run(inputs: u64, seed: u64, mode: Mode) -> Tally {
             inputs::generate(&mut v, &mut session.episode, None)
         };
         bump(&mut tally.fed, kind.as_str(), 1);
+        if std::env::var_os("EKF_SLAM_FUZZ_HISTORY").is_some() {
+            let mut d = format!("{input:?}");
+            d.truncate(400);
+            recent.push_back(d);
+            if recent.len() > 12 {
+                recent.pop_front();
+            }
+        }
         let failure = match session.feed(&input, &mut tally) {
             Err(message) => {
                 let at = PANIC_AT.lock().unwrap_or_else(|e| e.into_inner()).clone();
                 Some((Failure::Panic, format!("{message} at {at}")))
             }
-            Ok(()) => session.check().map(|f| (f, format!("{f:?}"))),
+            Ok(()) => session
+                .check()
+                .map(|f| (f, format!("{f:?} ({})", session.describe_state()))),
         };
+        if let Some(last) = recent.back_mut() {
+            last.insert_str(0, &format!("[{}] ", session.describe_state()));
+        }
         if let Some((failure, message)) = failure {
             let mut what = format!("{message} after {input:?}");
             what.truncate(2000);
+            for r in recent.drain(..) {
+                what.push_str("\n    before: ");
+                what.push_str(&r);
+            }
             tally.fail(index, kind, as_bytes, failure, what);
             // The state is unusable from here on: a fresh node continues.
             session.count_into(&mut tally);
             session = Session::new(&profiles[session_index as usize % profiles.len()]);
             left = SESSION_INPUTS;
+            recent.clear();
         }
     }
     session.count_into(&mut tally);

@@ -46,7 +46,7 @@ pub fn fuzz(args: FuzzArgs) -> Result<()> {
     } else {
         println!(
             "{} inputs (seed {}, {:?}) in {elapsed_s:.1} s: {} byte-level decoded of {}; \
-             panics {}, nan {}, bad covariance {}, unbounded {}",
+             panics {}, nan {}, asymmetric {}, negative variance {}, unbounded {}",
             t.inputs,
             args.seed,
             args.mode,
@@ -54,7 +54,8 @@ pub fn fuzz(args: FuzzArgs) -> Result<()> {
             t.bytes.values().map(|[m, _]| m).sum::<u64>(),
             t.panics,
             t.nan,
-            t.bad_covariance,
+            t.asymmetric,
+            t.negative_variance,
             t.unbounded
         );
         for (title, map) in [

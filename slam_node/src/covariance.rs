@@ -28,6 +28,14 @@ pub struct JointCovariance {
     pending_shear: (f64, f64),
 }
 
+/// The mean of two entries, as `0.5 a + 0.5 b`: equal to `0.5 (a + b)` to the bit for normal
+/// entries (halving
+/// is exact), without the overflow of `a + b` for entries near `f64::MAX`, which put ∞
+/// into `P` from a finite landmark block.
+fn mid(a: f64, b: f64) -> f64 {
+    0.5 * a + 0.5 * b
+}
+
 impl JointCovariance {
     /// A covariance equal to the symmetric `initial`, with room for `capacity` dimensions.
     pub fn new(initial: &DMatrix<f64>, capacity: usize) -> Self {
@@ -37,7 +45,7 @@ impl JointCovariance {
         let mut data = DMatrix::zeros(cap, cap);
         for j in 0..dim {
             for i in 0..=j {
-                data[(i, j)] = 0.5 * (initial[(i, j)] + initial[(j, i)]);
+                data[(i, j)] = mid(initial[(i, j)], initial[(j, i)]);
             }
         }
         Self {
@@ -144,7 +152,7 @@ impl JointCovariance {
         let new = f * prr * f.transpose() + q;
         for j in 0..3 {
             for i in 0..=j {
-                self.data[(i, j)] = 0.5 * (new[(i, j)] + new[(j, i)]);
+                self.data[(i, j)] = mid(new[(i, j)], new[(j, i)]);
             }
         }
         self.pending_shear.0 += f[(0, 2)];
@@ -171,7 +179,7 @@ impl JointCovariance {
         self.pending_shear = (0.0, 0.0);
         for j in 0..3 {
             for i in 0..=j {
-                self.data[(i, j)] = 0.5 * (p[(i, j)] + p[(j, i)]);
+                self.data[(i, j)] = mid(p[(i, j)], p[(j, i)]);
             }
         }
         for j in 3..self.dim {
@@ -206,7 +214,7 @@ impl JointCovariance {
                 self.data[(i, n + t)] = cross[(t, i)];
             }
             for s in 0..=t {
-                self.data[(n + s, n + t)] = 0.5 * (block[(s, t)] + block[(t, s)]);
+                self.data[(n + s, n + t)] = mid(block[(s, t)], block[(t, s)]);
             }
         }
         self.dim = n + k;

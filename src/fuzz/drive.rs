@@ -60,8 +60,10 @@ pub enum Failure {
     Panic,
     /// NaN or ∞ in the state or its covariance.
     NonFinite,
-    /// The covariance is not symmetric, or has a negative variance.
-    BadCovariance,
+    /// The covariance is not symmetric.
+    Asymmetric,
+    /// A variance (diagonal entry of `P`) below zero.
+    NegativeVariance,
     /// More detection messages pending than `max_pending_detections`.
     Unbounded,
 }
@@ -168,6 +170,32 @@ impl Session {
         state_problem(self.node.filter())
     }
 
+    /// Where the state went wrong: its size and the first non-finite entries.
+    pub fn describe_state(&self) -> String {
+        let f = self.node.filter();
+        let mean = f.mean();
+        let bad_mean: Vec<usize> = (0..mean.len()).filter(|&i| !mean[i].is_finite()).collect();
+        let p = f.covariance_matrix();
+        let bad_p: Vec<(usize, usize)> = (0..p.nrows())
+            .flat_map(|i| (0..p.ncols()).map(move |j| (i, j)))
+            .filter(|&(i, j)| !p[(i, j)].is_finite())
+            .take(6)
+            .collect();
+        let n = p.nrows();
+        let min_var = (0..n)
+            .map(|i| (p[(i, i)], i))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+        let asym = (0..n)
+            .flat_map(|i| (0..i).map(move |j| (i, j)))
+            .map(|(i, j)| ((p[(i, j)] - p[(j, i)]).abs(), i, j))
+            .fold((0.0, 0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        format!(
+            "n {n}, mean[..3] {:?}, non-finite mean at {bad_mean:?}, in P at {bad_p:?}, \
+             smallest variance {min_var:?}, largest asymmetry {asym:?}",
+            &mean[..3]
+        )
+    }
+
     /// Adds what the node counted to `tally` (at the session's end).
     pub fn count_into(&self, tally: &mut Tally) {
         let c = self.node.counters();
@@ -199,7 +227,7 @@ impl Session {
 }
 
 /// NaN or ∞ in the mean or the covariance, an asymmetric covariance or a negative
-/// variance.
+/// variance (checked in that order: a symmetric `P` is checked for its diagonal first).
 pub fn state_problem(filter: &EkfSlam) -> Option<Failure> {
     if !filter.mean().iter().all(|v| v.is_finite()) {
         return Some(Failure::NonFinite);
@@ -211,12 +239,12 @@ pub fn state_problem(filter: &EkfSlam) -> Option<Failure> {
     let n = p.nrows();
     for i in 0..n {
         if p[(i, i)] < 0.0 {
-            return Some(Failure::BadCovariance);
+            return Some(Failure::NegativeVariance);
         }
         for j in 0..i {
             let (a, b) = (p[(i, j)], p[(j, i)]);
             if (a - b).abs() > 1e-9 * (1.0 + a.abs().max(b.abs())) {
-                return Some(Failure::BadCovariance);
+                return Some(Failure::Asymmetric);
             }
         }
     }

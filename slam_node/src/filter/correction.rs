@@ -166,6 +166,25 @@ impl EkfSlam {
         let d_t = dense::lower_product_minus(&kernel, &l, v_gain, &b_t);
         let e_t = dense::solve_lower(&kernel, &l, &d_t)
             .ok_or_else(|| FilterError::Numerical("singular Cholesky factor".into()))?;
+        // A finite gain can still overflow P − V Vᵀ + E Eᵀ or the mean (a detection with
+        // a finite but enormous mount offset): refused before anything is written, so ∞
+        // never enters the state.
+        let fits = |t: &DMatrix<f64>| {
+            let a = t.amax();
+            (a * a * m as f64).is_finite()
+        };
+        if !(fits(&v_t)
+            && fits(&e_t)
+            && self
+                .mean
+                .iter()
+                .zip(dx.iter())
+                .all(|(x, d)| (x + d).is_finite()))
+        {
+            return Err(FilterError::Numerical(
+                "the correction overflows the state or its covariance".into(),
+            ));
+        }
         let v = v_t.transpose();
         self.cov.add_symmetric_product(&(-&v), &v_t, &kernel);
         let rounding = f64::EPSILON * self.cov.max_diagonal();

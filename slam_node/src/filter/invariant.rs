@@ -81,6 +81,7 @@ impl EkfSlam {
                 .map(|s| s.offset),
         );
         let mut u = DVector::zeros(n);
+        let mut moved = Vec::with_capacity(offsets.len());
         for &o in &offsets {
             let q = [prior[o], prior[o + 1]];
             let d = [self.mean[o] - q[0], self.mean[o + 1] - q[1]];
@@ -88,10 +89,17 @@ impl EkfSlam {
             // u = J (q⁺ − q̂)
             u[o] = -(next[1] - q[1]);
             u[o + 1] = next[0] - q[0];
-            self.mean[o] = next[0];
-            self.mean[o + 1] = next[1];
+            moved.push((o, next));
+        }
+        // Far from the origin (a pose of 1e12 m after hostile input) the retraction or the
+        // transport below can overflow: then the additive correction already applied
+        // stands, rather than ∞ entering the state.
+        let finite = |v: &f64| v.is_finite();
+        if !(u.iter().all(finite) && moved.iter().all(|(_, q)| q.iter().all(finite))) {
+            return;
         }
         if phi == 0.0 {
+            self.write_moved(&moved);
             return; // M = I: no rotation, no transport (and the retraction was additive)
         }
         // M P Mᵀ − P = [u, b] [[P_θθ, 1], [1, 0]] [u, b]ᵀ
@@ -105,8 +113,20 @@ impl EkfSlam {
                 u[j]
             }
         });
+        let (amax, cmax) = (a.amax(), c_t.amax());
+        if !(amax * cmax * 2.0).is_finite() || !c_t.iter().all(finite) {
+            return;
+        }
+        self.write_moved(&moved);
         self.cov
             .add_symmetric_product(&a, &c_t, &self.config.dense_kernel());
+    }
+
+    fn write_moved(&mut self, moved: &[(usize, [f64; 2])]) {
+        for &(o, [x, y]) in moved {
+            self.mean[o] = x;
+            self.mean[o + 1] = y;
+        }
     }
 }
 

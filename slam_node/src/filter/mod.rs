@@ -213,12 +213,26 @@ impl EkfSlam {
                 "the pose covariance is not symmetric".into(),
             ));
         }
-        let min_eigen = cov.symmetric_eigen().eigenvalues.min();
+        let eigen = cov.symmetric_eigen();
+        let min_eigen = eigen.eigenvalues.min();
         if min_eigen < -1e-12 * scale {
             return Err(FilterError::InvalidInput(format!(
                 "the pose covariance is not positive semi-definite (eigenvalue {min_eigen:e})"
             )));
         }
+        // The tolerance above is relative to the largest entry, so a matrix with one huge
+        // entry may pass with a small negative eigenvalue (even a negative variance): what
+        // is stored is its nearest PSD matrix, the eigenvalues clipped at zero, whose
+        // variances are sums of non-negative terms.
+        let clipped = eigen.eigenvalues.map(|l| l.max(0.0));
+        let psd =
+            eigen.eigenvectors * Matrix3::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
+        if !psd.iter().all(|v| v.is_finite()) {
+            return Err(FilterError::InvalidInput(
+                "the pose covariance overflows".into(),
+            ));
+        }
+        let cov = &((psd + psd.transpose()) * 0.5);
         self.mean[0] = pose[0];
         self.mean[1] = pose[1];
         self.mean[2] = wrap_angle(pose[2]);

@@ -21,9 +21,11 @@ impl EkfSlam {
     /// its Euclidean point: `L = a + m(φ)/ρ`, `P_LL = J P_yy Jᵀ`, `P_L· = J P_y·`.
     pub(super) fn convert_linear_inverse_depth(&mut self, threshold: f64, mount: &SensorMount) {
         let pose = self.pose_vec();
+        // Features whose conversion would overflow stay in inverse depth.
+        let mut kept: Vec<u32> = Vec::new();
         loop {
             let candidate = self.slots.iter().position(|s| {
-                s.kind == FeatureKind::InverseDepth && {
+                s.kind == FeatureKind::InverseDepth && !kept.contains(&s.id) && {
                     let o = s.offset;
                     let y = Vector4::new(
                         self.mean[o],
@@ -36,12 +38,15 @@ impl EkfSlam {
                 }
             });
             let Some(k) = candidate else { break };
-            self.convert_to_point(k);
+            if !self.convert_to_point(k) {
+                kept.push(self.slots[k].id);
+            }
         }
     }
 
-    /// Inverse-depth feature in slot `k` → Euclidean landmark appended at the end.
-    fn convert_to_point(&mut self, k: usize) {
+    /// Inverse-depth feature in slot `k` → Euclidean landmark appended at the end; `false`
+    /// (unchanged) when the point or its covariance would not be finite.
+    fn convert_to_point(&mut self, k: usize) -> bool {
         let slot = self.slots[k];
         let o = slot.offset;
         let y = Vector4::new(
@@ -58,6 +63,11 @@ impl EkfSlam {
         let n = self.cov.dim();
         let keep: Vec<usize> = (0..n).filter(|c| *c < o || *c >= o + 4).collect();
         let cross = cross_full.select_columns(&keep);
+        let finite = |v: &f64| v.is_finite();
+        if !(l.iter().all(finite) && cross.iter().all(finite) && block.iter().all(finite)) {
+            // Left in inverse depth: its Euclidean form would overflow.
+            return false;
+        }
         self.remove_slot(k);
         let offset = self.cov.dim();
         let block = (&block + block.transpose()) * 0.5;
@@ -71,24 +81,39 @@ impl EkfSlam {
             observations: slot.observations,
             kind: FeatureKind::Point,
         });
+        true
     }
 
-    /// Appends a feature of dimension `d = mean.len()`: `P_ff = G_r P_rr G_rᵀ + M`,
-    /// `P_f· = G_r P_r·`, with `M` the measurement part `G_z N G_zᵀ`.
+    /// The covariance of a feature about to be appended: `P_ff = G_r P_rr G_rᵀ + M`,
+    /// `P_f· = G_r P_r·`, with `M` the measurement part `G_z N G_zᵀ`; `None` when it or
+    /// `mean` is not finite (a robot covariance near `f64::MAX` after hostile input
+    /// overflows it), so that nothing is appended.
+    fn feature_covariance(
+        &self,
+        mean: &[f64],
+        g_r: &DMatrix<f64>,
+        m: &DMatrix<f64>,
+    ) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+        let robot_cols = self.cov.gather_columns(&[0, 1, 2]); // P_·r, n × 3
+        let cross = g_r * robot_cols.transpose(); // d × n
+        let prr = robot_cols.rows(0, 3).into_owned();
+        let block = g_r * prr * g_r.transpose() + m;
+        let finite = |v: &f64| v.is_finite();
+        (mean.iter().all(finite) && cross.iter().all(finite) && block.iter().all(finite))
+            .then_some((cross, block))
+    }
+
+    /// Appends a feature of dimension `d = mean.len()` with its covariance from
+    /// [`Self::feature_covariance`].
     fn push_feature(
         &mut self,
         id: u32,
         kind: FeatureKind,
         mean: &[f64],
-        g_r: &DMatrix<f64>,
-        m: &DMatrix<f64>,
+        (cross, block): &(DMatrix<f64>, DMatrix<f64>),
     ) {
-        let robot_cols = self.cov.gather_columns(&[0, 1, 2]); // P_·r, n × 3
-        let cross = g_r * robot_cols.transpose(); // d × n
-        let prr = robot_cols.rows(0, 3).into_owned();
-        let block = g_r * prr * g_r.transpose() + m;
         let offset = self.cov.dim();
-        self.cov.push(&cross, &block);
+        self.cov.push(cross, block);
         self.mean.extend_from_slice(mean);
         if kind.is_point() {
             self.by_id.insert(id, self.slots.len());
@@ -102,14 +127,15 @@ impl EkfSlam {
     }
 
     /// First sighting: the series of hypotheses (or one point when `N_g = 1`), or an
-    /// inverse-depth feature.
+    /// inverse-depth feature. `false` (nothing added) when a feature's covariance is not
+    /// finite.
     pub(super) fn initialize_bearing_only(
         &mut self,
         id: u32,
         bearing_rad: f64,
         sigma_b: f64,
         mount: &SensorMount,
-    ) {
+    ) -> bool {
         let cfg = *self.bo_config();
         let pose = self.pose_vec();
         if cfg.method == BearingOnlyMethod::InverseDepth {
@@ -121,42 +147,54 @@ impl EkfSlam {
                 cfg.sigma_rho_per_m * cfg.sigma_rho_per_m,
             ]));
             let m = &g_z * noise * g_z.transpose();
-            self.push_feature(
-                id,
-                FeatureKind::InverseDepth,
-                init.feature.as_slice(),
-                &g_r,
-                &m,
-            );
-            return;
+            let Some(cov) = self.feature_covariance(init.feature.as_slice(), &g_r, &m) else {
+                return false;
+            };
+            self.push_feature(id, FeatureKind::InverseDepth, init.feature.as_slice(), &cov);
+            return true;
         }
         let series = geometric_series(cfg.s_min_m, cfg.s_max_m, cfg.alpha, cfg.beta)
             .expect("validated with the configuration");
         let log_w = -(series.len() as f64).ln();
-        for (j, h) in series.iter().enumerate() {
-            let inv = inverse_observation(&pose, h.range_m, bearing_rad, mount);
-            let noise = Matrix2::new(h.sigma_m * h.sigma_m, 0.0, 0.0, sigma_b * sigma_b);
-            let m = inv.g_measurement * noise * inv.g_measurement.transpose();
-            let kind = if series.len() == 1 {
-                FeatureKind::Point
-            } else {
-                FeatureKind::Hypothesis(HypothesisState {
-                    index: j,
-                    log_weight: log_w,
-                    initial: *h,
-                })
-            };
-            self.push_feature(
-                id,
-                kind,
-                inv.landmark.as_slice(),
-                &DMatrix::from_row_slice(2, 3, inv.g_robot.transpose().as_slice()),
-                &DMatrix::from_row_slice(2, 2, m.transpose().as_slice()),
-            );
+        let features: Vec<_> = series
+            .iter()
+            .enumerate()
+            .map(|(j, h)| {
+                let inv = inverse_observation(&pose, h.range_m, bearing_rad, mount);
+                let noise = Matrix2::new(h.sigma_m * h.sigma_m, 0.0, 0.0, sigma_b * sigma_b);
+                let m = inv.g_measurement * noise * inv.g_measurement.transpose();
+                let kind = if series.len() == 1 {
+                    FeatureKind::Point
+                } else {
+                    FeatureKind::Hypothesis(HypothesisState {
+                        index: j,
+                        log_weight: log_w,
+                        initial: *h,
+                    })
+                };
+                let g_r = DMatrix::from_row_slice(2, 3, inv.g_robot.transpose().as_slice());
+                let m = DMatrix::from_row_slice(2, 2, m.transpose().as_slice());
+                (kind, inv.landmark, g_r, m)
+            })
+            .collect();
+        // Every hypothesis is checked before any is appended, so a series is added whole.
+        // Against the state with the earlier ones appended, a hypothesis's covariance adds
+        // only its cross terms with them, bounded by the two blocks checked here (P is PSD).
+        if !features
+            .iter()
+            .all(|(_, l, g_r, m)| self.feature_covariance(l.as_slice(), g_r, m).is_some())
+        {
+            return false;
+        }
+        for (kind, landmark, g_r, m) in &features {
+            if let Some(cov) = self.feature_covariance(landmark.as_slice(), g_r, m) {
+                self.push_feature(id, *kind, landmark.as_slice(), &cov);
+            }
         }
         if let Some(previous) = self.bearing_only.previous_scan_pose {
             self.apply_birth_evidence(id, series.len(), previous, mount);
         }
+        true
     }
 
     /// The ID was not detected at the previous scan (pose `previous`): every hypothesis of

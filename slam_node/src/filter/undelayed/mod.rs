@@ -316,8 +316,15 @@ impl EkfSlam {
             }
         }
         for (i, id) in new_ids {
-            self.initialize_bearing_only(id, observations[i].bearing_rad, sigma_b, &mount);
-            outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: id });
+            let placed =
+                self.initialize_bearing_only(id, observations[i].bearing_rad, sigma_b, &mount);
+            outcomes[i] = Some(if placed {
+                ObservationOutcome::Initialized { landmark_id: id }
+            } else {
+                ObservationOutcome::Rejected {
+                    reason: RejectReason::NonFinite,
+                }
+            });
         }
         self.prune_hypotheses(cfg.prune_tau);
         if cfg.method == BearingOnlyMethod::InverseDepth {
