@@ -153,3 +153,13 @@ fn range_noise_fraction_must_be_a_finite_non_negative_number() {
     c.range_noise_fraction = 0.02;
     c.validate().unwrap();
 }
+
+#[test]
+fn a_usable_sigma_is_finite_positive_and_squares_to_a_normal_float() {
+    for s in [0.1, 1e-150, 1e150] {
+        assert!(usable_std(s), "{s}");
+    }
+    for s in [0.0, -0.1, f64::NAN, f64::INFINITY, 1e-170, 5e-324, 1e160] {
+        assert!(!usable_std(s), "{s}");
+    }
+}

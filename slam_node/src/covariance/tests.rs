@@ -94,3 +94,26 @@ fn symmetric_product_matches_dense() {
         }
     }
 }
+
+#[test]
+fn symmetrizing_entries_near_the_largest_float_does_not_overflow() {
+    // Halving after adding overflowed to ∞ for a finite block (found by fuzzing).
+    let mut p = JointCovariance::new(&DMatrix::identity(3, 3), 3);
+    let big = f64::MAX * 0.9;
+    p.push(
+        &DMatrix::zeros(2, 3),
+        &DMatrix::from_row_slice(2, 2, &[big, big, big, big]),
+    );
+    assert_eq!(p.get(3, 4), big);
+    assert_eq!(p.get(3, 3), big);
+}
+
+#[test]
+fn a_robot_motion_that_would_overflow_is_detected() {
+    let p = JointCovariance::new(&DMatrix::identity(3, 3), 3);
+    let q = Matrix3::zeros();
+    let mut f = Matrix3::identity();
+    assert!(p.robot_motion_is_finite(&f, &q));
+    f[(0, 2)] = 1e200; // F P Fᵀ has 1e400 in it
+    assert!(!p.robot_motion_is_finite(&f, &q));
+}

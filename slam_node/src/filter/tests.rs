@@ -769,3 +769,105 @@ fn the_fast_kernel_gives_the_reference_estimate_to_rounding() {
         }
     }
 }
+
+// Finite but enormous inputs once put ∞ into the state (found by `ekf-slam fuzz`): each is
+// refused or rejected, and the state stays finite.
+
+fn assert_finite(f: &EkfSlam) {
+    assert!(f.mean().iter().all(|v| v.is_finite()), "{:?}", f.mean());
+    assert!(f.covariance_matrix().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_motion_step_beyond_floating_point_is_refused_and_the_state_kept() {
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.5]).unwrap();
+    f.predict(&MotionInput::Velocity {
+        v_mps: 1.0,
+        omega_radps: 0.1,
+        dt_s: 0.1,
+    })
+    .unwrap();
+    let (mean, cov) = (f.mean().to_vec(), f.covariance_matrix());
+    let err = f.predict(&MotionInput::Odometry {
+        ds_m: 1e300,
+        dtheta_rad: 0.0,
+        dt_s: 0.1,
+    });
+    assert!(matches!(err, Err(FilterError::Numerical(_))), "{err:?}");
+    assert_eq!(f.mean(), &mean[..]);
+    assert_eq!(f.covariance_matrix(), cov);
+}
+
+#[test]
+fn a_first_sighting_that_would_overflow_is_rejected_non_finite() {
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    f.predict(&MotionInput::Velocity {
+        v_mps: 1.0,
+        omega_radps: 0.1,
+        dt_s: 0.1,
+    })
+    .unwrap();
+    // A mount 1e300 m off: the landmark is finite, its covariance through σ_θ is not.
+    let sensor = SensorSetup {
+        mount: SensorMount {
+            x_m: 1e300,
+            y_m: 0.0,
+            yaw_rad: 0.0,
+        },
+        noise: ObservationNoiseStd {
+            range_m: 0.1,
+            bearing_rad: 0.02,
+        },
+    };
+    let obs = [Observation {
+        range_m: 2.0,
+        bearing_rad: 0.3,
+        id: Some(4),
+    }];
+    let report = f.update_with(&obs, &sensor).unwrap();
+    assert_eq!(
+        report.outcomes,
+        vec![ObservationOutcome::Rejected {
+            reason: RejectReason::NonFinite
+        }]
+    );
+    assert_eq!(f.landmark_count(), 0);
+    assert_finite(&f);
+}
+
+#[test]
+fn a_sensor_sigma_whose_variance_is_not_normal_is_refused() {
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    let obs = [Observation {
+        range_m: 2.0,
+        bearing_rad: 0.3,
+        id: Some(1),
+    }];
+    for sigma in [1e160, 1e-170, 5e-324] {
+        let sensor = SensorSetup {
+            mount: SensorMount::default(),
+            noise: ObservationNoiseStd {
+                range_m: sigma,
+                bearing_rad: 0.02,
+            },
+        };
+        let r = f.update_with(&obs, &sensor);
+        assert!(
+            matches!(r, Err(FilterError::InvalidInput(_))),
+            "{sigma}: {r:?}"
+        );
+    }
+    assert_eq!(f.landmark_count(), 0);
+}
+
+#[test]
+fn a_pose_covariance_passing_the_relative_tolerance_is_stored_psd() {
+    // The tolerance is relative to the largest entry: a variance of −0.01 beside one of
+    // 1e37 passes it, and must not enter P as a negative variance.
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    let cov = Matrix3::new(1e37, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -0.01);
+    f.set_pose([1.0, 2.0, 0.3], &cov).unwrap();
+    let p = f.pose_covariance();
+    assert!((0..3).all(|i| p[(i, i)] >= 0.0), "{p}");
+    assert_eq!(p[(2, 2)], 0.0);
+}
