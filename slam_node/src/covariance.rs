@@ -28,6 +28,14 @@ pub struct JointCovariance {
     pending_shear: (f64, f64),
 }
 
+/// The mean of two entries, as `0.5 a + 0.5 b`: equal to `0.5 (a + b)` to the bit for normal
+/// entries (halving
+/// is exact), without the overflow of `a + b` for entries near `f64::MAX`, which put ∞
+/// into `P` from a finite landmark block.
+fn mid(a: f64, b: f64) -> f64 {
+    0.5 * a + 0.5 * b
+}
+
 impl JointCovariance {
     /// A covariance equal to the symmetric `initial`, with room for `capacity` dimensions.
     pub fn new(initial: &DMatrix<f64>, capacity: usize) -> Self {
@@ -37,7 +45,7 @@ impl JointCovariance {
         let mut data = DMatrix::zeros(cap, cap);
         for j in 0..dim {
             for i in 0..=j {
-                data[(i, j)] = 0.5 * (initial[(i, j)] + initial[(j, i)]);
+                data[(i, j)] = mid(initial[(i, j)], initial[(j, i)]);
             }
         }
         Self {
@@ -117,6 +125,21 @@ impl JointCovariance {
     /// Robot block of a prediction: `P_rr ← F P_rr Fᵀ + Q`, and `P_rm ← F P_rm` deferred.
     /// `f` must have the shear form of a planar motion Jacobian (checked in debug builds).
     pub fn apply_robot_motion(&mut self, f: &Matrix3<f64>, q: &Matrix3<f64>) {
+        self.apply_robot_motion_unchecked(f, q);
+    }
+
+    /// Whether [`Self::apply_robot_motion`] with `f`, `q` keeps the robot block and the
+    /// deferred shear finite: a finite but enormous step (a pose jump of 1e300 m) would
+    /// otherwise put ∞ into `P`, and the NaN that follows into every update after it.
+    pub fn robot_motion_is_finite(&self, f: &Matrix3<f64>, q: &Matrix3<f64>) -> bool {
+        let prr = Matrix3::from_fn(|i, j| self.get(i, j));
+        let new = f * prr * f.transpose() + q;
+        new.iter().all(|v| v.is_finite())
+            && (self.pending_shear.0 + f[(0, 2)]).is_finite()
+            && (self.pending_shear.1 + f[(1, 2)]).is_finite()
+    }
+
+    fn apply_robot_motion_unchecked(&mut self, f: &Matrix3<f64>, q: &Matrix3<f64>) {
         debug_assert!(
             f[(0, 0)] == 1.0 && f[(1, 1)] == 1.0 && f[(2, 2)] == 1.0,
             "motion Jacobian must have a unit diagonal"
@@ -129,7 +152,7 @@ impl JointCovariance {
         let new = f * prr * f.transpose() + q;
         for j in 0..3 {
             for i in 0..=j {
-                self.data[(i, j)] = 0.5 * (new[(i, j)] + new[(j, i)]);
+                self.data[(i, j)] = mid(new[(i, j)], new[(j, i)]);
             }
         }
         self.pending_shear.0 += f[(0, 2)];
@@ -156,7 +179,7 @@ impl JointCovariance {
         self.pending_shear = (0.0, 0.0);
         for j in 0..3 {
             for i in 0..=j {
-                self.data[(i, j)] = 0.5 * (p[(i, j)] + p[(j, i)]);
+                self.data[(i, j)] = mid(p[(i, j)], p[(j, i)]);
             }
         }
         for j in 3..self.dim {
@@ -191,7 +214,7 @@ impl JointCovariance {
                 self.data[(i, n + t)] = cross[(t, i)];
             }
             for s in 0..=t {
-                self.data[(n + s, n + t)] = 0.5 * (block[(s, t)] + block[(t, s)]);
+                self.data[(n + s, n + t)] = mid(block[(s, t)], block[(t, s)]);
             }
         }
         self.dim = n + k;

@@ -117,9 +117,9 @@ impl EkfSlam {
         sensor: &SensorSetup,
     ) -> Result<ScanReport, FilterError> {
         let sigma_b = sensor.noise.bearing_rad;
-        if !(sigma_b.is_finite() && sigma_b > 0.0) {
+        if !crate::config::usable_std(sigma_b) {
             return Err(FilterError::InvalidInput(format!(
-                "bearing noise σ must be finite and > 0, got {sigma_b}"
+                "bearing noise σ must be finite and > 0 with a normal variance, got {sigma_b}"
             )));
         }
         let r = sigma_b * sigma_b;
@@ -316,8 +316,15 @@ impl EkfSlam {
             }
         }
         for (i, id) in new_ids {
-            self.initialize_bearing_only(id, observations[i].bearing_rad, sigma_b, &mount);
-            outcomes[i] = Some(ObservationOutcome::Initialized { landmark_id: id });
+            let placed =
+                self.initialize_bearing_only(id, observations[i].bearing_rad, sigma_b, &mount);
+            outcomes[i] = Some(if placed {
+                ObservationOutcome::Initialized { landmark_id: id }
+            } else {
+                ObservationOutcome::Rejected {
+                    reason: RejectReason::NonFinite,
+                }
+            });
         }
         self.prune_hypotheses(cfg.prune_tau);
         if cfg.method == BearingOnlyMethod::InverseDepth {
