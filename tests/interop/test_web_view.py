@@ -146,6 +146,24 @@ READ = """(() => {
 })()"""
 
 
+def start_demo_view(launcher, port, out):
+    """Starts `ekf-slam demo lab_yard --web` and waits until its view offers the
+    simulator's controls; returns the process and the page's URL."""
+    demo = launcher.start("ekf-slam", args=["demo", "lab_yard", "--web", "--port", str(port),
+                                            "--out", str(out), "--quiet", "--domain",
+                                            str(launcher.domain_id)], name="demo")
+    url = f"http://127.0.0.1:{port}/"
+
+    def up():
+        launcher.assert_alive()
+        try:
+            return http_json(url + "frame.json").get("controls", {}).get("available")
+        except OSError:
+            return None
+    wait_until(up, 60, "the demo's view with the simulator's controls", check=launcher.assert_alive)
+    return demo, url
+
+
 def click(page, button):
     page.eval(f"document.getElementById('{button}').click()")
 
@@ -195,18 +213,7 @@ def check_against_run(shown, rows, dt):
 def test_lab_view_in_chromium_shows_the_runs_numbers(launcher, tmp_path):
     port = free_port()
     out = tmp_path / "out"
-    demo = launcher.start("ekf-slam", args=["demo", "lab_yard", "--web", "--port", str(port),
-                                            "--out", str(out), "--quiet", "--domain",
-                                            str(launcher.domain_id)], name="demo")
-    url = f"http://127.0.0.1:{port}/"
-
-    def up():
-        launcher.assert_alive()
-        try:
-            return http_json(url + "frame.json").get("controls", {}).get("available")
-        except OSError:
-            return None
-    wait_until(up, 60, "the demo's view with the simulator's controls", check=launcher.assert_alive)
+    demo, url = start_demo_view(launcher, port, out)
 
     # A second server on the same port: a clear error, no panic.
     clash = subprocess.run([str(BIN_DIR / "ekf-slam"), "view", "--port", str(port)],
@@ -298,18 +305,7 @@ def test_a_new_seed_from_the_page_restarts_the_run_as_the_offline_run_of_that_se
     rows = offline_rows(tmp_path, seed)
     default_rows = offline_rows(tmp_path, 7)
     port = free_port()
-    demo = launcher.start("ekf-slam", args=["demo", "lab_yard", "--web", "--port", str(port),
-                                            "--out", str(tmp_path / "out"), "--quiet",
-                                            "--domain", str(launcher.domain_id)], name="demo")
-    url = f"http://127.0.0.1:{port}/"
-
-    def up():
-        launcher.assert_alive()
-        try:
-            return http_json(url + "frame.json").get("controls", {}).get("available")
-        except OSError:
-            return None
-    wait_until(up, 60, "the demo's view", check=launcher.assert_alive)
+    demo, url = start_demo_view(launcher, port, tmp_path / "out")
     browser = Browser(tmp_path)
     try:
         page = browser.page(url)
