@@ -185,6 +185,13 @@ impl EkfSlam {
                 "the correction overflows the state or its covariance".into(),
             ));
         }
+        if let Some(i) = self.variance_lost_to_rounding(&v_t, &e_t) {
+            return Err(FilterError::Numerical(format!(
+                "the correction would leave the variance of state {i} ({:e}) below its \
+                 rounding error",
+                self.cov.get(i, i)
+            )));
+        }
         let v = v_t.transpose();
         self.cov.add_symmetric_product(&(-&v), &v_t, &kernel);
         let rounding = f64::EPSILON * self.cov.max_diagonal();
@@ -197,5 +204,29 @@ impl EkfSlam {
         }
         self.mean[2] = wrap_angle(self.mean[2]);
         Ok((nis, log_det_s))
+    }
+
+    /// The first state whose posterior variance `P_ii − ‖V_i‖² + ‖E_i‖²` (`V_i`, `E_i` the
+    /// columns of `Vᵀ`, `Eᵀ`) is not clearly above the rounding error of that difference,
+    /// about `m ε (P_ii + ‖V_i‖²)` for `m` rows. In exact arithmetic it is ≥ 0; a
+    /// measurement many orders of magnitude more confident than a huge prior (σ of 1e-6
+    /// against a variance of 1e20, after hostile input) leaves it to rounding, and the
+    /// stored result could be negative. Refusing the correction keeps every variance
+    /// non-negative; with physical noise levels the margin is never approached (it needs a
+    /// variance reduction of about 10¹³ in one scan). `E Eᵀ` is counted only where it is
+    /// always applied (a fixed map); elsewhere it is rounding-sized and only adds.
+    fn variance_lost_to_rounding(&self, v_t: &DMatrix<f64>, e_t: &DMatrix<f64>) -> Option<usize> {
+        let m = v_t.nrows() as f64;
+        (0..v_t.ncols()).find(|&i| {
+            let prior = self.cov.get(i, i);
+            let removed = v_t.column(i).norm_squared();
+            let restored = if self.map_fixed {
+                e_t.column(i).norm_squared()
+            } else {
+                0.0
+            };
+            let posterior = prior - removed + restored;
+            posterior < 2.0 * (m + 2.0) * f64::EPSILON * (prior + removed + restored)
+        })
     }
 }

@@ -227,12 +227,13 @@ impl EkfSlam {
         let clipped = eigen.eigenvalues.map(|l| l.max(0.0));
         let psd =
             eigen.eigenvectors * Matrix3::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
-        if !psd.iter().all(|v| v.is_finite()) {
+        // Halved before the sum: near the largest float, `psd + psdᵀ` itself overflows.
+        let cov = &(psd * 0.5 + psd.transpose() * 0.5);
+        if !cov.iter().all(|v| v.is_finite()) {
             return Err(FilterError::InvalidInput(
                 "the pose covariance overflows".into(),
             ));
         }
-        let cov = &((psd + psd.transpose()) * 0.5);
         self.mean[0] = pose[0];
         self.mean[1] = pose[1];
         self.mean[2] = wrap_angle(pose[2]);

@@ -638,6 +638,55 @@ fn set_pose_moves_the_robot_keeps_the_map_and_forgets_the_cross_covariance() {
     assert_eq!((f.mean().to_vec(), f.covariance_matrix()), before);
 }
 
+/// A pose covariance near the largest float is stored finite or refused: its
+/// symmetrization must not overflow.
+#[test]
+fn set_pose_near_the_largest_float_keeps_the_covariance_finite() {
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    let big = f64::MAX;
+    for cov in [
+        Matrix3::from_diagonal(&Vector3::new(big, big, 1.0)),
+        Matrix3::new(big, big * 0.9, 0.0, big * 0.9, big, 0.0, 0.0, 0.0, big),
+    ] {
+        let _ = f.set_pose([1.0, 2.0, 0.3], &cov);
+        let p = f.covariance_matrix();
+        assert!(p.iter().all(|v| v.is_finite()), "{p}");
+        assert!((0..p.nrows()).all(|i| p[(i, i)] >= 0.0), "{p}");
+    }
+}
+
+/// A measurement vastly more confident than a huge prior would leave the posterior
+/// variance to rounding (it could come out negative): the correction is refused and the
+/// state is unchanged. The same measurement against an ordinary prior is applied.
+#[test]
+fn a_correction_that_loses_a_variance_to_rounding_is_refused() {
+    let mut f = EkfSlam::new(&config(AssociationMode::Known), [0.0, 0.0, 0.0]).unwrap();
+    f.update_with(&[obs(2.0, 0.3, 1)], &sensor(0.1, 0.05))
+        .unwrap();
+    f.set_pose(
+        [0.0, 0.0, 0.0],
+        &Matrix3::from_diagonal(&Vector3::new(1e30, 1e30, 1.0)),
+    )
+    .unwrap();
+    let before = (f.mean().to_vec(), f.covariance_matrix());
+    let err = f
+        .update_with(&[obs(2.0, 0.3, 1)], &sensor(1e-9, 1e-9))
+        .unwrap_err();
+    assert!(matches!(err, FilterError::Numerical(_)), "{err}");
+    assert!(err.to_string().contains("rounding"), "{err}");
+    assert_eq!((f.mean().to_vec(), f.covariance_matrix()), before);
+
+    f.set_pose(
+        [0.0, 0.0, 0.0],
+        &Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.1)),
+    )
+    .unwrap();
+    f.update_with(&[obs(2.0, 0.3, 1)], &sensor(1e-3, 1e-3))
+        .unwrap();
+    let p = f.covariance_matrix();
+    assert!((0..p.nrows()).all(|i| p[(i, i)] >= 0.0), "{p}");
+}
+
 /// A filter retuned to new noise and gates predicts and gates as one built with them, and
 /// keeps its estimate; an invalid configuration is refused and changes nothing.
 #[test]
