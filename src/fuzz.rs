@@ -192,7 +192,7 @@ pub fn run(inputs: u64, seed: u64, mode: Mode) -> Tally {
         bump(&mut tally.fed, kind.as_str(), 1);
         if std::env::var_os("EKF_SLAM_FUZZ_HISTORY").is_some() {
             let mut d = format!("{input:?}");
-            d.truncate(400);
+            cut_at(&mut d, 400);
             recent.push_back(d);
             if recent.len() > 12 {
                 recent.pop_front();
@@ -212,7 +212,7 @@ pub fn run(inputs: u64, seed: u64, mode: Mode) -> Tally {
         }
         if let Some((failure, message)) = failure {
             let mut what = format!("{message} after {input:?}");
-            what.truncate(2000);
+            cut_at(&mut what, 2000);
             for r in recent.drain(..) {
                 what.push_str("\n    before: ");
                 what.push_str(&r);
@@ -228,4 +228,16 @@ pub fn run(inputs: u64, seed: u64, mode: Mode) -> Tally {
     session.count_into(&mut tally);
     std::panic::set_hook(hook);
     tally
+}
+
+/// Shortens `s` to at most `max` bytes at a character boundary (a hostile `frame_id` may
+/// hold any character, and `String::truncate` panics inside one).
+fn cut_at(s: &mut String, max: usize) {
+    if s.len() > max {
+        let end = (0..=max)
+            .rev()
+            .find(|&i| s.is_char_boundary(i))
+            .unwrap_or(0);
+        s.truncate(end);
+    }
 }

@@ -10,13 +10,42 @@
 //!   `F_acc` held as two numbers. A prediction is then O(1); the O(n) product is applied
 //!   when something next writes `P`, and readers apply it on the fly.
 
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix3, OMatrix};
 
 use crate::dense::{self, DenseKernel, Kernel};
 
 /// Column block width of the triangular update: big enough for matrixmultiply to reach its
 /// peak, small enough that the lower part computed inside diagonal blocks stays negligible.
 const UPDATE_BLOCK: usize = 256;
+
+/// Whether a variance computed as a sum of `terms` products is resolved: clearly above the
+/// rounding error of that sum, about `terms · ε · magnitude`, where `magnitude` is the sum
+/// of the terms' absolute values. Every update of `P` is PSD in exact arithmetic; when the
+/// result is many orders of magnitude smaller than the terms it came from (a variance of
+/// 1e-4 out of terms of 1e20, after hostile input), its sign is left to rounding and the
+/// stored value could be negative. Writers of `P` check this first and refuse (or skip) a
+/// step that fails it. With physical noise levels it is never approached: it needs
+/// cancellation of about 13 orders of magnitude.
+pub fn variance_resolved(value: f64, magnitude: f64, terms: usize) -> bool {
+    value >= 2.0 * (terms as f64 + 2.0) * f64::EPSILON * magnitude
+}
+
+/// Whether every diagonal entry of `m = a p aᵀ + q` (the small blocks of a prediction or of
+/// a feature placement) is [`variance_resolved`] against `|a| |p| |a|ᵀ + |q|`.
+pub fn congruence_resolved<R: Dim, C: Dim>(
+    a: &OMatrix<f64, R, C>,
+    p: &OMatrix<f64, C, C>,
+    q: &OMatrix<f64, R, R>,
+) -> bool
+where
+    DefaultAllocator: Allocator<R, C> + Allocator<C, C> + Allocator<R, R> + Allocator<C, R>,
+{
+    let m = a * p * a.transpose() + q;
+    let mag = a.abs() * p.abs() * a.abs().transpose() + q.abs();
+    let terms = p.len() + 1;
+    (0..m.nrows()).all(|k| variance_resolved(m[(k, k)], mag[(k, k)], terms))
+}
 
 /// The joint covariance with spare capacity.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,11 +159,13 @@ impl JointCovariance {
 
     /// Whether [`Self::apply_robot_motion`] with `f`, `q` keeps the robot block and the
     /// deferred shear finite: a finite but enormous step (a pose jump of 1e300 m) would
-    /// otherwise put ∞ into `P`, and the NaN that follows into every update after it.
+    /// otherwise put ∞ into `P`, and the NaN that follows into every update after it), with
+    /// every new robot variance [`congruence_resolved`] (not left to rounding).
     pub fn robot_motion_is_finite(&self, f: &Matrix3<f64>, q: &Matrix3<f64>) -> bool {
         let prr = Matrix3::from_fn(|i, j| self.get(i, j));
         let new = f * prr * f.transpose() + q;
         new.iter().all(|v| v.is_finite())
+            && congruence_resolved(f, &prr, q)
             && (self.pending_shear.0 + f[(0, 2)]).is_finite()
             && (self.pending_shear.1 + f[(1, 2)]).is_finite()
     }

@@ -4,6 +4,7 @@ ROS 2 maps `pkg/msg/Name` to the DDS type `pkg::msg::dds_::Name_` and the topic 
 DDS topic `rt/a/b`; the fields are the .msg fields in order, with `float64[36]` as a fixed
 array and `string` as an unbounded string. Only what the suite reads is declared.
 """
+import types
 from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct
@@ -89,3 +90,16 @@ class TruncatedDetections(IdlStruct, typename="mrpt_msgs::msg::dds_::Observation
     """Hostile: the DDS type name of mrpt_msgs/ObservationRangeBearing with only a header, so
     the payload ends where the sensor pose should start (undecodable as the real type)."""
     header: Header = field(default_factory=Header)
+
+
+def random_bytes_type(typename):
+    """Hostile: an IDL struct with the DDS type name `typename` and a single
+    `sequence<uint8>` field. A reader of the real type decodes the sequence's length as
+    its first 4 bytes and the random payload as the rest of its fields."""
+    from cyclonedds.idl.types import sequence, uint8
+
+    def body(ns):
+        ns["__annotations__"] = {"payload": sequence[uint8]}
+
+    cls = types.new_class("RandomBytes", (IdlStruct,), {"typename": typename}, body)
+    return final(dataclass(cls))

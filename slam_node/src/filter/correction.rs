@@ -6,6 +6,7 @@ use std::collections::HashMap;
 use nalgebra::{DMatrix, DVector};
 
 use super::{EkfSlam, FilterError};
+use crate::covariance::variance_resolved;
 use crate::dense;
 use slam_math::angle::wrap_angle;
 
@@ -207,16 +208,13 @@ impl EkfSlam {
     }
 
     /// The first state whose posterior variance `P_ii − ‖V_i‖² + ‖E_i‖²` (`V_i`, `E_i` the
-    /// columns of `Vᵀ`, `Eᵀ`) is not clearly above the rounding error of that difference,
-    /// about `m ε (P_ii + ‖V_i‖²)` for `m` rows. In exact arithmetic it is ≥ 0; a
-    /// measurement many orders of magnitude more confident than a huge prior (σ of 1e-6
-    /// against a variance of 1e20, after hostile input) leaves it to rounding, and the
-    /// stored result could be negative. Refusing the correction keeps every variance
-    /// non-negative; with physical noise levels the margin is never approached (it needs a
-    /// variance reduction of about 10¹³ in one scan). `E Eᵀ` is counted only where it is
-    /// always applied (a fixed map); elsewhere it is rounding-sized and only adds.
+    /// columns of `Vᵀ`, `Eᵀ`) is not [`variance_resolved`]: a measurement many orders of
+    /// magnitude more confident than a huge prior (σ of 1e-6 against a variance of 1e20,
+    /// after hostile input). Refusing the correction keeps every variance non-negative.
+    /// `E Eᵀ` is counted only where it is always applied (a fixed map); elsewhere it is
+    /// rounding-sized and only adds.
     fn variance_lost_to_rounding(&self, v_t: &DMatrix<f64>, e_t: &DMatrix<f64>) -> Option<usize> {
-        let m = v_t.nrows() as f64;
+        let m = v_t.nrows();
         (0..v_t.ncols()).find(|&i| {
             let prior = self.cov.get(i, i);
             let removed = v_t.column(i).norm_squared();
@@ -225,8 +223,7 @@ impl EkfSlam {
             } else {
                 0.0
             };
-            let posterior = prior - removed + restored;
-            posterior < 2.0 * (m + 2.0) * f64::EPSILON * (prior + removed + restored)
+            !variance_resolved(prior - removed + restored, prior + removed + restored, m)
         })
     }
 }

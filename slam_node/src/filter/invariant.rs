@@ -58,6 +58,7 @@ use slam_math::se2;
 use nalgebra::{DMatrix, DVector};
 
 use super::EkfSlam;
+use crate::covariance::variance_resolved;
 
 impl EkfSlam {
     /// Replaces the additive correction `x̂ + δ̂` just applied to the mean by the group
@@ -115,6 +116,19 @@ impl EkfSlam {
         });
         let (amax, cmax) = (a.amax(), c_t.amax());
         if !(amax * cmax * 2.0).is_finite() || !c_t.iter().all(finite) {
+            return;
+        }
+        // The transported variances P_ii + P_θθ u_i² + 2 u_i b_i, left to rounding far from
+        // the origin: the additive correction stands then too.
+        let resolved = (0..n).all(|i| {
+            let (p_ii, ui, bi) = (self.cov.get(i, i), u[i], b[(i, 0)]);
+            variance_resolved(
+                p_ii + p_tt * ui * ui + 2.0 * ui * bi,
+                p_ii + p_tt * ui * ui + 2.0 * (ui * bi).abs(),
+                3,
+            )
+        });
+        if !resolved {
             return;
         }
         self.write_moved(&moved);

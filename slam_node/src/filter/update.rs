@@ -13,6 +13,7 @@ use super::{
 };
 use crate::association::gating::RangeBearingNoise;
 use crate::config::{FilterMode, JacobianPoint, MeasurementKind};
+use crate::covariance::congruence_resolved;
 use crate::initialization::inverse_observation;
 use crate::observation_model::{predict, RangeBearingPrediction};
 use crate::state::{FeatureKind, Slot};
@@ -222,7 +223,8 @@ impl EkfSlam {
     ///
     /// `false` (nothing placed) when `L` or its covariance is not finite: a finite but
     /// enormous range or mount offset overflows them, and ∞ in `P` would become NaN in
-    /// every update after.
+    /// every update after. Also when a variance of `L` is left to rounding
+    /// ([`congruence_resolved`]: a robot covariance of 1e60 after hostile input).
     fn add_landmark(
         &mut self,
         id: u32,
@@ -241,7 +243,12 @@ impl EkfSlam {
         let finite = |v: &f64| v.is_finite();
         if !(inv.landmark.iter().all(finite)
             && block.iter().all(finite)
-            && cross.iter().all(finite))
+            && cross.iter().all(finite)
+            && congruence_resolved(
+                &inv.g_robot,
+                &prr,
+                &(inv.g_measurement * r * inv.g_measurement.transpose()),
+            ))
         {
             return false;
         }

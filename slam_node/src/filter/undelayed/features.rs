@@ -11,6 +11,7 @@ use crate::bearing_only::likelihood::{
     log_sum_exp, visibility_probability, CONFIDENTLY_VISIBLE, LIKELIHOOD_FLOOR,
 };
 use crate::bearing_only::{geometric_series, BearingOnlyMethod};
+use crate::covariance::congruence_resolved;
 use crate::filter::EkfSlam;
 use crate::initialization::inverse_observation;
 use crate::observation_model::{predict, SensorMount};
@@ -87,7 +88,8 @@ impl EkfSlam {
     /// The covariance of a feature about to be appended: `P_ff = G_r P_rr G_rᵀ + M`,
     /// `P_f· = G_r P_r·`, with `M` the measurement part `G_z N G_zᵀ`; `None` when it or
     /// `mean` is not finite (a robot covariance near `f64::MAX` after hostile input
-    /// overflows it), so that nothing is appended.
+    /// overflows it) or a variance of `P_ff` is left to rounding ([`congruence_resolved`]),
+    /// so that nothing is appended.
     fn feature_covariance(
         &self,
         mean: &[f64],
@@ -97,10 +99,13 @@ impl EkfSlam {
         let robot_cols = self.cov.gather_columns(&[0, 1, 2]); // P_·r, n × 3
         let cross = g_r * robot_cols.transpose(); // d × n
         let prr = robot_cols.rows(0, 3).into_owned();
-        let block = g_r * prr * g_r.transpose() + m;
+        let block = g_r * &prr * g_r.transpose() + m;
         let finite = |v: &f64| v.is_finite();
-        (mean.iter().all(finite) && cross.iter().all(finite) && block.iter().all(finite))
-            .then_some((cross, block))
+        (mean.iter().all(finite)
+            && cross.iter().all(finite)
+            && block.iter().all(finite)
+            && congruence_resolved(g_r, &prr, m))
+        .then_some((cross, block))
     }
 
     /// Appends a feature of dimension `d = mean.len()` with its covariance from
