@@ -2,13 +2,15 @@
 //! joined by a veth pair (10.77.0.1/24 and 10.77.0.2/24), one node process in each. They
 //! find each other by multicast over the link (`ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`),
 //! and the lab yard run over the link ends with exactly the evaluation of the same two
-//! processes on one host, which is the offline runner's.
+//! processes on one host, which is the offline runner's. On a link without multicast they
+//! do not find each other, unless each names the other in `ROS_STATIC_PEERS` (unicast
+//! discovery); then the run is the same again.
 //!
 //! The namespaces are children of the test's own private one (`scripts/test.sh`); their
 //! only non-loopback interfaces are the veth ends made here, and they vanish with the
 //! processes holding them. The veth pair is created inside the first namespace, so the
 //! test's namespace (shared with the other tests of this binary) never shows it. DDS
-//! domains 190–192.
+//! domains 190, 191 and 194–196.
 
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
@@ -83,18 +85,23 @@ impl Host {
         c
     }
 
-    /// Gives `dev` (already in this namespace) the host's address in 10.77.0.0/24 and the
-    /// route for multicast discovery (there is no default route).
-    fn configure(&self, dev: &str) {
+    /// Gives `dev` (already in this namespace) the host's address in 10.77.0.0/24 and, with
+    /// `multicast`, the route for multicast discovery (there is no default route). Without,
+    /// the link has its multicast flag off and no route covers multicast groups, so a
+    /// multicast send fails (no route to the group) and nothing joins a group on it.
+    fn configure(&self, dev: &str, multicast: bool) {
         run(self
             .cmd("ip")
             .args(["addr", "add", &format!("{}/24", self.address), "dev", dev]));
+        let flag = if multicast { "on" } else { "off" };
         run(self
             .cmd("ip")
-            .args(["link", "set", dev, "multicast", "on", "up"]));
-        run(self
-            .cmd("ip")
-            .args(["route", "add", "224.0.0.0/4", "dev", dev]));
+            .args(["link", "set", dev, "multicast", flag, "up"]));
+        if multicast {
+            run(self
+                .cmd("ip")
+                .args(["route", "add", "224.0.0.0/4", "dev", dev]));
+        }
     }
 }
 
@@ -105,8 +112,9 @@ impl Drop for Host {
     }
 }
 
-/// Two hosts joined by a veth pair (`va` in `a`, `vb` in `b`).
-fn two_hosts() -> (Host, Host) {
+/// Two hosts joined by a veth pair (`va` in `a`, `vb` in `b`), with or without multicast
+/// on the link.
+fn two_hosts(multicast: bool) -> (Host, Host) {
     let (a, b) = (Host::new("10.77.0.1"), Host::new("10.77.0.2"));
     run(a.cmd("ip").args([
         "link",
@@ -120,8 +128,8 @@ fn two_hosts() -> (Host, Host) {
         "netns",
         &b.holder.id().to_string(),
     ]));
-    a.configure("va");
-    b.configure("vb");
+    a.configure("va", multicast);
+    b.configure("vb", multicast);
     (a, b)
 }
 
@@ -178,25 +186,36 @@ fn finish(mut child: Child, timeout: Duration) -> (bool, String, String) {
     (status.is_some_and(|s| s.success()), out, err)
 }
 
+/// Starts `bin` on `host` in `domain`, with `env` on top of an environment without any
+/// discovery settings.
+fn spawn_node(
+    host: &Host,
+    bin: &str,
+    args: &[String],
+    env: &[(&'static str, String)],
+    domain: u16,
+) -> Child {
+    let mut c = host.cmd(binary(bin));
+    c.args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env_remove("ROS_STATIC_PEERS")
+        .env_remove("ROS_LOCALHOST_ONLY")
+        .env_remove("ROS_AUTOMATIC_DISCOVERY_RANGE")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.spawn().unwrap_or_else(|e| panic!("{bin}: {e}"))
+}
+
 /// Runs the lab yard with the two nodes placed as `p` says; the evaluator's line and the
 /// slam node's shutdown summary.
 fn lab_yard(p: &Placement, domain: u16, tag: &str) -> (String, String) {
     let dir = std::env::temp_dir().join(format!("two_hosts_{}_{tag}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let spawn = |host: &Host, bin: &str, args: &[String], env: &[(&'static str, String)]| {
-        let mut c = host.cmd(binary(bin));
-        c.args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .env_remove("ROS_STATIC_PEERS")
-            .env_remove("ROS_LOCALHOST_ONLY")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped());
-        for (k, v) in env {
-            c.env(k, v);
-        }
-        c.spawn().unwrap_or_else(|e| panic!("{bin}: {e}"))
-    };
+    let spawn = |host, bin, args: &[String], env| spawn_node(host, bin, args, env, domain);
     let slam_args = [
         "--ros-args".to_owned(),
         "--params-file".into(),
@@ -317,7 +336,7 @@ fn two_hosts_by_multicast_equal_one_host() {
     let off = offline();
     let (one_line, one) = one_host_run(190);
     assert_offline(&one_line, &one, &off, "one host");
-    let (a, b) = two_hosts();
+    let (a, b) = two_hosts(true);
     let subnet = env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")]);
     let (two, summary) = lab_yard(
         &Placement {
@@ -331,4 +350,72 @@ fn two_hosts_by_multicast_equal_one_host() {
     );
     assert_offline(&two, &summary, &off, "two hosts (SUBNET)");
     assert_eq!(summary, one, "two hosts (SUBNET) vs one host");
+}
+
+/// Placed as `p` says, the simulator does not find the slam node within `timeout_s`: it
+/// gives up waiting for its subscribers.
+fn assert_no_discovery(p: &Placement, domain: u16, timeout_s: u32, tag: &str) {
+    let slam = spawn_node(p.slam, "slam_node", &[], &p.slam_env, domain);
+    let sim_args = [
+        "--speed".to_owned(),
+        "0".into(),
+        "--exit-when-done".into(),
+        "--ros-args".into(),
+        "-p".into(),
+        format!("match_timeout_s:={timeout_s}.0"),
+    ];
+    let sim = spawn_node(p.sim, "sim_node", &sim_args, &p.sim_env, domain);
+    let (ok, out, err) = finish(sim, Duration::from_secs(u64::from(timeout_s) + 60));
+    let _ = Command::new("kill")
+        .args(["-INT", &slam.id().to_string()])
+        .status();
+    let _ = finish(slam, Duration::from_secs(30));
+    assert!(!ok, "{tag}: the nodes found each other:\n{out}\n{err}");
+    assert!(
+        err.contains("subscribers on"),
+        "{tag}: sim_node failed otherwise:\n{err}"
+    );
+}
+
+#[test]
+#[ignore = "needs a private network namespace: run scripts/test.sh"]
+fn two_hosts_by_static_peers_without_multicast_equal_one_host() {
+    require_private_netns();
+    let off = offline();
+    let (one_line, one) = one_host_run(194);
+    assert_offline(&one_line, &one, &off, "one host");
+    let (a, b) = two_hosts(false);
+    // Negative control: on this link, multicast discovery finds nothing (30 s are three
+    // periods of RustDDS' participant announcements; over a link with multicast the nodes
+    // match in well under one).
+    let subnet = env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")]);
+    assert_no_discovery(
+        &Placement {
+            sim: &a,
+            slam: &b,
+            sim_env: subnet.clone(),
+            slam_env: subnet,
+        },
+        195,
+        30,
+        "no multicast, no static peers",
+    );
+    let peer = |other: &Host| {
+        env(&[
+            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET"),
+            ("ROS_STATIC_PEERS", other.address),
+        ])
+    };
+    let (two, summary) = lab_yard(
+        &Placement {
+            sim: &a,
+            slam: &b,
+            sim_env: peer(&b),
+            slam_env: peer(&a),
+        },
+        196,
+        "static_peers",
+    );
+    assert_offline(&two, &summary, &off, "two hosts (static peers)");
+    assert_eq!(summary, one, "two hosts (static peers) vs one host");
 }

@@ -10,10 +10,10 @@
 //!   (default when unset or empty), `LOCALHOST`, `OFF`, `SYSTEM_DEFAULT`. The deprecated
 //!   `ROS_LOCALHOST_ONLY=1` still means `LOCALHOST`, as rcl does in Jazzy.
 //! * `ROS_STATIC_PEERS` (Iron and later): `;`-separated IPv4 addresses or host names of
-//!   other machines to discover by unicast. RustDDS 0.15.1 announces a participant only
-//!   by multicast and to same-host unicast ports, with no setting for other unicast
-//!   destinations, so the value is checked and the peers are named in a warning, not used:
-//!   across machines, discovery needs multicast (`SUBNET`, the default).
+//!   other machines to discover by unicast, for networks without multicast. RustDDS 0.15.1
+//!   has no setting for unicast discovery destinations, so [`static_peers`] relays the
+//!   announcements it already sends to same-host ports on to the peers (used with every
+//!   range but `OFF`, and not with `ROS_LOCALHOST_ONLY=1`, as in rcl).
 //!
 //! A localhost-only participant is restricted with RustDDS'
 //! `DomainParticipantBuilder::with_only_networks([127.0.0.1])`: only loopback is used for
@@ -22,13 +22,16 @@
 //! documents that this is not a hard ACL — its unicast sockets still bind to `0.0.0.0` — so
 //! tests that must not touch real interfaces still need a private network namespace.
 
-use std::net::{IpAddr, Ipv4Addr, ToSocketAddrs};
+use std::net::Ipv4Addr;
 
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::{Context, Node, NodeOptions};
 
 use crate::names::NodeIdentity;
 use crate::RuntimeError;
+
+pub mod static_peers;
+pub use static_peers::parse_static_peers;
 
 /// The largest `ROS_DOMAIN_ID` ROS 2 allows on Linux.
 pub const MAX_DOMAIN_ID: u16 = 232;
@@ -126,85 +129,17 @@ fn resolve_discovery_range(
     parse_discovery_range(range)
 }
 
-/// Parses a `ROS_STATIC_PEERS` value (`None` = unset): `;`-separated entries, each an IPv4
-/// address or a host name (resolved here, to its IPv4 addresses); blank entries are
-/// skipped, as rcl does. A bad entry is an error rather than rcl's warning, so that typos
-/// are noticed. IPv6 peers are refused: RustDDS' discovery sockets are IPv4 only.
-pub fn parse_static_peers(value: Option<&str>) -> Result<Vec<IpAddr>, RuntimeError> {
-    let mut peers: Vec<IpAddr> = Vec::new();
-    for entry in value.unwrap_or_default().split(';').map(str::trim) {
-        if entry.is_empty() {
-            continue;
-        }
-        let bad = |reason: &str| RuntimeError::InvalidStaticPeer {
-            entry: entry.to_owned(),
-            reason: reason.to_owned(),
-        };
-        let found: Vec<IpAddr> = match entry.parse::<IpAddr>() {
-            Ok(IpAddr::V4(a)) => vec![IpAddr::V4(a)],
-            Ok(IpAddr::V6(_)) => return Err(bad("IPv6 peers are not supported (RustDDS)")),
-            Err(_) if is_host_name(entry) => (entry, 0)
-                .to_socket_addrs()
-                .map_err(|e| bad(&format!("cannot resolve the host name: {e}")))?
-                .map(|a| a.ip())
-                .filter(IpAddr::is_ipv4)
-                .collect(),
-            Err(_) => return Err(bad("neither an IPv4 address nor a host name")),
-        };
-        if found.is_empty() {
-            return Err(bad("the host name has no IPv4 address"));
-        }
-        for ip in found {
-            if !peers.contains(&ip) {
-                peers.push(ip);
-            }
-        }
-    }
-    Ok(peers)
-}
-
-/// RFC 1123 host name syntax: dot-separated labels of letters, digits and inner hyphens,
-/// not all digits (a malformed dotted address such as `300.1.2.3` is no name to look up).
-fn is_host_name(s: &str) -> bool {
-    s.len() <= 253
-        && !s.bytes().all(|b| b.is_ascii_digit() || b == b'.')
-        && s.split('.').all(|label| {
-            !label.is_empty()
-                && label.len() <= 63
-                && label
-                    .bytes()
-                    .all(|b| b.is_ascii_alphanumeric() || b == b'-')
-                && !label.starts_with('-')
-                && !label.ends_with('-')
-        })
-}
-
-/// Checks `ROS_STATIC_PEERS` and warns that the peers cannot be used (see the module
-/// documentation); rcl ignores them with `ROS_LOCALHOST_ONLY=1` or
-/// `ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`, and so do we, silently.
-fn warn_static_peers(range: DiscoveryRange) -> Result<(), RuntimeError> {
-    let peers = parse_static_peers(env_var("ROS_STATIC_PEERS").as_deref())?;
-    let localhost_only = env_var("ROS_LOCALHOST_ONLY");
-    if peers.is_empty()
-        || localhost_only.as_deref().map(str::trim) == Some("1")
-        || range == DiscoveryRange::Off
-    {
-        return Ok(());
-    }
-    log::warn!(
-        "ROS_STATIC_PEERS {peers:?} not used: RustDDS cannot announce this participant to \
-         unicast peers; other machines are found by multicast (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET)"
-    );
-    Ok(())
-}
-
 /// What [`make_context`] needs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ContextSettings {
     /// DDS domain (`ROS_DOMAIN_ID`).
     pub domain_id: u16,
-    /// Restrict the participant to the loopback interface.
+    /// Restrict the participant to the loopback interface (and, with static peers, the
+    /// addresses they are reached from).
     pub localhost_only: bool,
+    /// Other machines to announce the participant to by unicast (`ROS_STATIC_PEERS`, after
+    /// rcl's rules: see [`static_peers`]).
+    pub static_peers: Vec<Ipv4Addr>,
 }
 
 impl ContextSettings {
@@ -220,10 +155,10 @@ impl ContextSettings {
                  restricting it to localhost instead"
             );
         }
-        warn_static_peers(range)?;
         Ok(ContextSettings {
             domain_id,
             localhost_only: range.is_localhost_only(),
+            static_peers: static_peers::from_env(range)?,
         })
     }
 
@@ -232,6 +167,7 @@ impl ContextSettings {
         ContextSettings {
             domain_id,
             localhost_only: true,
+            static_peers: Vec::new(),
         }
     }
 }
@@ -249,16 +185,20 @@ pub fn make_context(opts: &ContextSettings) -> Result<Context, RuntimeError> {
     }
     let mut builder = DomainParticipantBuilder::new(opts.domain_id);
     if opts.localhost_only {
-        builder = builder.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+        builder = builder.with_only_networks(static_peers::advertised_networks(&opts.static_peers));
     }
     let participant = builder.build().map_err(|e| RuntimeError::Participant {
         domain_id: opts.domain_id,
         source: e.into(),
     })?;
-    Context::from_domain_participant(participant).map_err(|source| RuntimeError::Participant {
-        domain_id: opts.domain_id,
-        source,
-    })
+    let context = Context::from_domain_participant(participant).map_err(|source| {
+        RuntimeError::Participant {
+            domain_id: opts.domain_id,
+            source,
+        }
+    })?;
+    static_peers::start_relay(opts.domain_id, &opts.static_peers)?;
+    Ok(context)
 }
 
 /// Creates the node `identity` on `context` (the error names the node).

@@ -35,6 +35,13 @@ pub enum RuntimeError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The relay that announces this host's participants to `ROS_STATIC_PEERS` could not
+    /// be started.
+    #[error("ROS_STATIC_PEERS: {reason}")]
+    StaticPeers {
+        /// What failed.
+        reason: String,
+    },
     /// RustDDS could not create the participant, or ros2-client could not wrap it.
     #[error("creating the DDS participant for ROS domain {domain_id} failed: {source}")]
     Participant {
