@@ -215,10 +215,11 @@ pub fn main(args: ViewArgs) -> anyhow::Result<()> {
                 }
             ),
         };
+        let domain_id = settings.domain_id;
         let view = WebView::start(args.port, settings, cfg).await?;
         eprintln!(
             "ekf-slam view: {} on domain {} — open {} (Ctrl-C ends)",
-            args.namespace, settings.domain_id, view.url
+            args.namespace, domain_id, view.url
         );
         signal_after(signals, 0).await;
         view.stop().await

@@ -237,8 +237,11 @@ fn lab_yard(p: &Placement, domain: u16, tag: &str) -> (String, String) {
         "flow_control.wait_for_publishers:=true",
     ]
     .map(String::from);
+    let started = Instant::now();
     let sim = spawn(p.sim, "sim_node", &sim_args, &p.sim_env);
     let (ok, out, err) = finish(sim, Duration::from_secs(240));
+    // Printed, not asserted: how long discovery plus the run took (docs/reliability.md).
+    let sim_wall = started.elapsed();
     let kill_int = |c: &Child| {
         let _ = Command::new("kill")
             .args(["-INT", &c.id().to_string()])
@@ -264,7 +267,7 @@ fn lab_yard(p: &Placement, domain: u16, tag: &str) -> (String, String) {
         .unwrap_or_else(|| panic!("slam_node summary ({tag}):\n{slam_err}"))
         .1
         .to_owned();
-    eprintln!("{tag}:\n  {line}\n  {summary}");
+    eprintln!("{tag}: sim_node ran {sim_wall:.1?}\n  {line}\n  {summary}");
     (line, summary)
 }
 
@@ -372,7 +375,7 @@ fn assert_no_discovery(p: &Placement, domain: u16, timeout_s: u32, tag: &str) {
     let _ = finish(slam, Duration::from_secs(30));
     assert!(!ok, "{tag}: the nodes found each other:\n{out}\n{err}");
     assert!(
-        err.contains("subscribers on"),
+        err.contains("timed out") && err.contains("waiting for a subscriber on /odom"),
         "{tag}: sim_node failed otherwise:\n{err}"
     );
 }
