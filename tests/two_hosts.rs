@@ -10,7 +10,7 @@
 //! only non-loopback interfaces are the veth ends made here, and they vanish with the
 //! processes holding them. The veth pair is created inside the first namespace, so the
 //! test's namespace (shared with the other tests of this binary) never shows it. DDS
-//! domains 190, 191 and 194–196.
+//! domains 190, 191 and 194–197.
 
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
@@ -421,4 +421,24 @@ fn two_hosts_by_static_peers_without_multicast_equal_one_host() {
     );
     assert_offline(&two, &summary, &off, "two hosts (static peers)");
     assert_eq!(summary, one, "two hosts (static peers) vs one host");
+    // As in ROS 2's discovery table, a LOCALHOST node still reaches its static peers (it
+    // advertises the address it reaches them from, not only loopback).
+    let (two, summary) = lab_yard(
+        &Placement {
+            sim: &a,
+            slam: &b,
+            sim_env: peer(&b),
+            slam_env: env(&[
+                ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"),
+                ("ROS_STATIC_PEERS", a.address),
+            ]),
+        },
+        197,
+        "static_peers_localhost",
+    );
+    assert_offline(&two, &summary, &off, "two hosts (LOCALHOST, static peers)");
+    assert_eq!(
+        summary, one,
+        "two hosts (LOCALHOST, static peers) vs one host"
+    );
 }
