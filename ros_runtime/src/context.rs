@@ -16,8 +16,9 @@
 //!   range but `OFF`, and not with `ROS_LOCALHOST_ONLY=1`, as in rcl).
 //!
 //! A localhost-only participant is restricted with RustDDS'
-//! `DomainParticipantBuilder::with_only_networks([127.0.0.1])`: only loopback is used for
-//! multicast and advertised in discovery, and same-host peers are found through RustDDS'
+//! `DomainParticipantBuilder::with_only_networks([127.0.0.1])` (with static peers, plus
+//! the local addresses they are reached from): only those are used for multicast and
+//! advertised in discovery, and same-host peers are found through RustDDS'
 //! unicast "localhost peers" SPDP announcements (Linux `lo` has no multicast). RustDDS
 //! documents that this is not a hard ACL — its unicast sockets still bind to `0.0.0.0` — so
 //! tests that must not touch real interfaces still need a private network namespace.

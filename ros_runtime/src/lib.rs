@@ -3,7 +3,7 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | [`context`] | DDS participant from `ROS_DOMAIN_ID` / `ROS_AUTOMATIC_DISCOVERY_RANGE` ([`make_context`]) |
+//! | [`context`] | DDS participant from `ROS_DOMAIN_ID` / `ROS_AUTOMATIC_DISCOVERY_RANGE` ([`make_context`]); `ROS_STATIC_PEERS` by an SPDP relay ([`context::static_peers`]) |
 //! | [`ros_args`] | `--ros-args` parsing ([`RosArgs`]) and remapping |
 //! | [`names`] | name validation/expansion (`odom` in `/x` → `/x/odom`, `~/s` → `/x/node/s`) |
 //! | [`params`] | parameter files + `-p` merged over defaults, typed deserialization ([`Params`]) |
