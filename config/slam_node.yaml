@@ -40,6 +40,8 @@ slam_node:
     max_detection_wait_s: 1.0           # 0 = wait for odometry indefinitely
     max_detection_latency_s: 1.0        # late detections up to this far behind odometry are
                                         # motion-compensated, older ones dropped
+    max_detection_backlog: 100          # detection messages waiting while an update runs;
+                                        # beyond, the oldest are dropped (detection_overload)
     time_jump_reset_s: 3.0              # two inputs in a row stamped this far before the
                                         # newest one: time went back (source restarted, bag
                                         # replayed), reset the filter; 0 = never (drop them)

@@ -15,8 +15,12 @@ fn twenty_thousand_hostile_inputs_cause_no_panic_and_no_nan() {
     assert_eq!(t.nan, 0, "{failures}");
     assert_eq!(t.asymmetric, 0, "{failures}");
     assert_eq!(t.unbounded, 0, "{failures}");
-    // Every drop reason of the node, the undecodable bytes among them.
-    for reason in DropReason::ALL {
+    // Every drop reason of the node, the undecodable bytes among them; overload needs a
+    // node busier than its input, which slam_node's own tests of the rule make.
+    for reason in DropReason::ALL
+        .into_iter()
+        .filter(|r| *r != DropReason::DetectionOverload)
+    {
         assert!(
             t.rejected(reason.as_str()) > 0,
             "no input was dropped as {reason}: {:#?}",

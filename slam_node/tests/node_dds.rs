@@ -17,6 +17,7 @@ use msgs::nav_msgs::Odometry;
 use msgs::std_msgs::Header;
 use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::{Marker, MarkerArray};
+use futures::StreamExt;
 use ros2_client::{Publisher, Subscription};
 use ros_runtime::dds_test_support::{
     localhost_context, next_message, read_until, require_private_netns, wait_progress,
@@ -34,7 +35,12 @@ const LANDMARKS: [(i32, f64, f64); 3] = [(1, 3.0, 1.0), (2, -1.0, 4.0), (3, 2.0,
 
 /// True poses of the robot: the velocity model integrated exactly as the filter does.
 fn truth(steps: usize) -> Vec<[f64; 3]> {
-    let dt = DT_NS as f64 / 1e9;
+    truth_every(steps, DT_NS)
+}
+
+/// [`truth`] at steps of `dt_ns`.
+fn truth_every(steps: usize, dt_ns: i64) -> Vec<[f64; 3]> {
+    let dt = dt_ns as f64 / 1e9;
     let mut p: [f64; 3] = [0.0, 0.0, 0.0];
     let mut out = vec![p];
     for _ in 0..steps {
@@ -50,20 +56,31 @@ fn truth(steps: usize) -> Vec<[f64; 3]> {
 }
 
 fn odometry(k: usize, pose: [f64; 3]) -> Odometry {
+    odometry_at(k as i64 * DT_NS, pose)
+}
+
+/// The odometry at `stamp_ns` (the first, at 0, standing still).
+fn odometry_at(stamp_ns: i64, pose: [f64; 3]) -> Odometry {
     let mut o = Odometry {
-        header: Header::new(Time::from_nanos(k as i64 * DT_NS), "odom"),
+        header: Header::new(Time::from_nanos(stamp_ns), "odom"),
         child_frame_id: "base_link".into(),
         ..Default::default()
     };
     o.pose.pose = Pose::from_xy_yaw(pose[0], pose[1], pose[2]);
-    o.twist.twist.linear.x = if k == 0 { 0.0 } else { V };
-    o.twist.twist.angular.z = if k == 0 { 0.0 } else { W };
+    let moving = stamp_ns > 0;
+    o.twist.twist.linear.x = if moving { V } else { 0.0 };
+    o.twist.twist.angular.z = if moving { W } else { 0.0 };
     o
 }
 
 fn detections(k: usize, pose: [f64; 3]) -> ObservationRangeBearing {
+    detections_at(k as i64 * DT_NS, pose)
+}
+
+/// The noise-free detections of [`LANDMARKS`] from `pose` at `stamp_ns`.
+fn detections_at(stamp_ns: i64, pose: [f64; 3]) -> ObservationRangeBearing {
     ObservationRangeBearing {
-        header: Header::new(Time::from_nanos(k as i64 * DT_NS), "base_link"),
+        header: Header::new(Time::from_nanos(stamp_ns), "base_link"),
         sensor_std_range: 0.1,
         sensor_std_yaw: 0.01,
         max_sensor_distance: 100.0,
@@ -667,4 +684,248 @@ async fn detections_in_a_frame_without_a_transform_are_dropped() {
     assert_eq!(s.counters.dropped(DropReason::DetectionUnexpectedFrame), 4);
     assert_eq!(s.counters.detection_messages_applied, 0);
     assert_eq!(s.filter.landmark_count(), 0);
+}
+
+/// Publishes `msg`, waiting while the send window is full (a reliable reader that has not
+/// acknowledged yet); returns how often it had to wait.
+async fn publish_waiting<M: serde::Serialize>(p: &Publisher<M>, mut msg: M) -> u64 {
+    let mut waits = 0;
+    loop {
+        match p.async_publish(msg).await {
+            Ok(()) => return waits,
+            Err(ros2_client::WriteError::WouldBlock { data }) => {
+                waits += 1;
+                msg = data;
+                tokio::time::sleep(std::time::Duration::from_millis(1)).await;
+            }
+            Err(e) => panic!("publish failed: {e}"),
+        }
+    }
+}
+
+/// Odometry and a three-landmark scan at every stamp, `rate_hz` for `seconds` on the
+/// publisher's wall clock (behind schedule it publishes back to back until it caught up),
+/// into a node with reliable inputs at its default depths, ordering buffer and backlog.
+/// Returns the node's summary, the number of stamps and the wall time the publishing took.
+async fn feed_at_rate(
+    domain: u16,
+    rate_hz: u32,
+    seconds: u32,
+) -> (slam_node::node::SlamNodeSummary, usize, f64) {
+    let mut running = start_node(
+        domain,
+        &[
+            "--ros-args",
+            "-p",
+            "odometry_source:=twist",
+            "-p",
+            "motion_model:=velocity",
+            "-p",
+            "observation_noise_std.bearing_rad:=0.01",
+        ],
+    );
+    wait_progress(&mut running.progress, |p| p.ready).await;
+    let ctx = localhost_context(domain);
+    let mut node = TestNode::new(&ctx, "feeder");
+    let args = RosArgs::default();
+    let q = qos::sensor_reliable(1000);
+    let (odom, odom_topic) = pubsub::create_publisher(&mut node, &args, "odom", &q).unwrap();
+    let (det, det_topic) =
+        pubsub::create_publisher(&mut node, &args, "landmark_detections", &q).unwrap();
+    wait_subscriber(&node, &odom, &odom_topic).await;
+    wait_subscriber(&node, &det, &det_topic).await;
+
+    let steps = (rate_hz * seconds) as usize;
+    let dt_ns = 1_000_000_000 / i64::from(rate_hz);
+    let poses = truth_every(steps, dt_ns);
+    let mut tick = tokio::time::interval(std::time::Duration::from_nanos(dt_ns as u64));
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Burst);
+    let started = std::time::Instant::now();
+    let mut waits = 0;
+    for (k, pose) in poses.iter().enumerate() {
+        tick.tick().await;
+        let stamp = k as i64 * dt_ns;
+        waits += publish_waiting(&odom, odometry_at(stamp, *pose)).await;
+        if k > 0 {
+            waits += publish_waiting(&det, detections_at(stamp, *pose)).await;
+        }
+    }
+    let publishing_s = started.elapsed().as_secs_f64();
+    let last_ns = steps as i64 * dt_ns;
+    wait_progress(&mut running.progress, |p| {
+        p.last_odometry_ns == Some(last_ns)
+            && p.counters.detection_messages_received + p.counters.dropped_total() >= steps as u64
+            && p.pending_detections == 0
+    })
+    .await;
+    let _ = running.stop.send(());
+    let summary = running.task.await.unwrap().expect("slam node failed");
+    node.close().await;
+    drop(ctx);
+    eprintln!(
+        "{} stamps at {rate_hz} Hz: published in {publishing_s:.1} s ({:.0} stamps/s, {waits} \
+         waits for a full send window); {}; most pending {}, most waiting for an update {}",
+        steps + 1,
+        (steps + 1) as f64 / publishing_s,
+        summary.counters.summary_line(),
+        summary.counters.pending_high_water,
+        summary.counters.backlog_high_water,
+    );
+    (summary, steps, publishing_s)
+}
+
+/// A thousand odometry messages and a thousand scans a second for a minute, reliable: the
+/// node receives and applies every one, drops none, and its stamp-ordering buffer and
+/// backlog stay within their bounds. (No assertion on time: a debug build on a loaded
+/// machine may publish slower than 1 kHz, which the test prints; docs/reliability.md has
+/// the release build's figures.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs a private network namespace: run scripts/test.sh"]
+async fn a_thousand_scans_a_second_for_a_minute_lose_nothing() {
+    require_private_netns();
+    let (summary, steps, _) = feed_at_rate(154, 1000, 60).await;
+    let c = &summary.counters;
+    let n = steps as u64;
+    assert_eq!(c.dropped_total(), 0, "{}", c.summary_line());
+    assert_eq!((c.odometry_received, c.odometry_accepted), (n + 1, n + 1));
+    assert_eq!(
+        (c.detection_messages_received, c.detection_messages_applied),
+        (n, n),
+        "{}",
+        c.summary_line()
+    );
+    assert_eq!(c.detections_applied, 3 * n);
+    assert_eq!(summary.pending_at_shutdown, 0);
+    let n = &summary.settings.node;
+    assert!(c.pending_high_water <= n.max_pending_detections as u64);
+    assert!(c.backlog_high_water <= n.max_detection_backlog as u64);
+    assert_eq!(summary.filter.landmark_count(), 3);
+    // Noise-free input: the estimate is still on the true pose after 60 000 updates.
+    let end = truth_every(steps, 1_000_000)[steps];
+    let pose = summary.filter.pose();
+    assert!(
+        (pose[0] - end[0]).hypot(pose[1] - end[1]) < 0.01
+            && wrap_angle(pose[2] - end[2]).abs() < 1e-3,
+        "{pose:?} vs {end:?}"
+    );
+}
+
+/// More scans than the filter can apply: a map of 2000 landmarks (an update of three
+/// re-observations then costs milliseconds) and scans at 1 kHz. The node drops the oldest
+/// waiting scans, counted as `detection_overload`, applies every odometry message, and
+/// publishes a pose at every odometry stamp.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs a private network namespace: run scripts/test.sh"]
+async fn scans_faster_than_updates_drop_the_oldest_and_odometry_goes_on() {
+    require_private_netns();
+    let domain = 155;
+    let mut running = start_node(
+        domain,
+        &[
+            "--ros-args",
+            "-p",
+            "odometry_source:=twist",
+            "-p",
+            "motion_model:=velocity",
+            "-p",
+            "observation_noise_std.bearing_rad:=0.01",
+        ],
+    );
+    wait_progress(&mut running.progress, |p| p.ready).await;
+    let ctx = localhost_context(domain);
+    let mut node = TestNode::new(&ctx, "feeder");
+    let args = RosArgs::default();
+    let q = qos::sensor_reliable(1000);
+    let (odom, odom_topic) = pubsub::create_publisher(&mut node, &args, "odom", &q).unwrap();
+    let (det, det_topic) =
+        pubsub::create_publisher(&mut node, &args, "landmark_detections", &q).unwrap();
+    let (pose_sub, pose_topic) = pubsub::create_subscription::<PoseWithCovarianceStamped>(
+        &mut node,
+        &args,
+        "slam/pose",
+        &qos::sensor_reliable(10_000),
+    )
+    .unwrap();
+    wait_subscriber(&node, &odom, &odom_topic).await;
+    wait_subscriber(&node, &det, &det_topic).await;
+    wait_publisher(&node, &pose_sub, &pose_topic).await;
+    let poses_seen = tokio::spawn(async move {
+        let stream = pose_sub.async_stream();
+        futures::pin_mut!(stream);
+        let mut stamps = std::collections::BTreeSet::new();
+        while let Ok(Some(Ok((p, _)))) =
+            tokio::time::timeout(std::time::Duration::from_secs(5), stream.next()).await
+        {
+            stamps.insert(p.header.stamp.to_nanos());
+        }
+        stamps
+    });
+
+    let dt_ns = 1_000_000;
+    let steps = 2000;
+    let poses = truth_every(steps, dt_ns);
+    publish_waiting(&odom, odometry_at(0, poses[0])).await;
+    publish_waiting(&odom, odometry_at(dt_ns, poses[1])).await;
+    // The big map: LANDMARKS and 1997 more, all first seen at once.
+    let mut big = detections_at(dt_ns, poses[1]);
+    for i in 0..1997 {
+        let (x, y) = (20.0 + (i % 50) as f64, -20.0 + (i / 50) as f64);
+        let (dx, dy) = (x - poses[1][0], y - poses[1][1]);
+        big.sensed_data.push(SingleRangeBearingObservation {
+            range: dx.hypot(dy),
+            yaw: wrap_angle(dy.atan2(dx) - poses[1][2]),
+            pitch: 0.0,
+            id: 4 + i,
+        });
+    }
+    publish_waiting(&det, big).await;
+    wait_progress(&mut running.progress, |p| {
+        p.counters.detection_messages_applied == 1
+    })
+    .await;
+    assert_eq!(running.progress.borrow().landmarks, 2000);
+
+    let mut tick = tokio::time::interval(std::time::Duration::from_nanos(dt_ns as u64));
+    for (k, pose) in poses.iter().enumerate().skip(2) {
+        tick.tick().await;
+        let stamp = k as i64 * dt_ns;
+        publish_waiting(&odom, odometry_at(stamp, *pose)).await;
+        publish_waiting(&det, detections_at(stamp, *pose)).await;
+    }
+    let scans = steps as u64; // the big one and one per stamp from 2 on
+    wait_progress(&mut running.progress, |p| {
+        p.last_odometry_ns == Some(steps as i64 * dt_ns)
+            && p.counters.detection_messages_received == scans
+    })
+    .await;
+    let _ = running.stop.send(());
+    let summary = running.task.await.unwrap().expect("slam node failed");
+    let stamps = poses_seen.await.unwrap();
+    node.close().await;
+    drop(ctx);
+
+    let c = &summary.counters;
+    eprintln!(
+        "{}; most waiting for an update {}; {} pose stamps",
+        c.summary_line(),
+        c.backlog_high_water,
+        stamps.len()
+    );
+    let overload = c.dropped(DropReason::DetectionOverload);
+    let too_old = c.dropped(DropReason::DetectionTooOld);
+    assert!(overload > 0, "{}", c.summary_line());
+    assert_eq!(c.dropped_total(), overload + too_old, "{}", c.summary_line());
+    assert_eq!(c.detection_messages_applied + overload + too_old, scans);
+    assert_eq!(
+        c.backlog_high_water,
+        summary.settings.node.max_detection_backlog as u64
+    );
+    // Every odometry message was applied, and a pose went out at each stamp.
+    let n = steps as u64 + 1;
+    assert_eq!((c.odometry_received, c.odometry_accepted), (n, n));
+    let missing: Vec<i64> = (0..=steps as i64)
+        .map(|k| k * dt_ns)
+        .filter(|s| !stamps.contains(s))
+        .collect();
+    assert!(missing.is_empty(), "no pose at {missing:?}");
 }

@@ -1,7 +1,34 @@
 //! The node's logic without DDS: messages in, filter calls, messages out. The async shell
 //! ([`super::run_slam_node`]) only moves messages between DDS and this.
+//!
+//! # Overload
+//!
+//! A scan update costs O(n²) in the map size, odometry O(1); when updates take longer than
+//! the scan period, detection messages pile up. The rule, applied by the live node's loop
+//! (and by [`super::offline::OfflineSlamNode`] when its caller says a message arrived
+//! while the node was busy):
+//!
+//! * every detections message the subscription has received joins a **backlog** at once
+//!   ([`Core::receive_detections`]), so that none is left in the DDS reader, whose history
+//!   would overwrite the oldest without a trace;
+//! * the backlog holds at most `max_detection_backlog` messages (default 100, the
+//!   reader's default history depth): beyond, the **oldest are dropped** and counted as
+//!   [`DropReason::DetectionOverload`] (a rate-limited warning, the `/diagnostics` drops);
+//! * before each update the node takes **all odometry** that has arrived
+//!   ([`Core::apply_backlogged`] is called after it), so the prediction and the published
+//!   pose keep the odometry rate as far as updates let them; a backlogged message whose
+//!   stamp is then more than `max_detection_latency_s` behind the odometry is dropped as
+//!   [`DropReason::DetectionTooOld`] before its update is computed, which bounds the
+//!   latency of an overloaded node's corrections; a newer one is applied late, with its
+//!   sensor mount moved back along the motion since its stamp (see [`super::input_queue`]).
+//!
+//! What this does not do: an update, once started, runs to its end on the node's loop, so
+//! odometry that arrives during it waits in the reader (`odom_qos_depth`, 1000 messages)
+//! for as long as that one update takes. Nothing is lost while one update lasts less than
+//! `odom_qos_depth` odometry periods. A node that keeps up never has more than the message
+//! being applied in the backlog, and applies exactly what it did without the rule.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::time::Instant;
 
 use msgs::builtin_interfaces::Time;
@@ -156,6 +183,9 @@ pub(crate) struct Core {
     time_jump: TimeJumpRule,
     /// The input the rule holds.
     held: Option<HeldInput>,
+    /// Detection messages received and not yet applied, oldest first, with their arrival
+    /// times (see the module documentation: overload).
+    backlog: VecDeque<(ObservationRangeBearing, f64)>,
 }
 
 fn queue_config(settings: &SlamNodeSettings) -> QueueConfig {
@@ -215,6 +245,7 @@ impl Core {
             tf: TfBuffer::default(),
             time_jump,
             held: None,
+            backlog: VecDeque::new(),
         })
     }
 
@@ -496,6 +527,45 @@ impl Core {
         }
     }
 
+    /// A detections message received at `now_s` (monotonic seconds) that waits for
+    /// [`Core::apply_backlogged`]: the overload rule of the module documentation. Beyond
+    /// `max_detection_backlog` waiting messages the oldest are dropped.
+    pub fn receive_detections(&mut self, msg: ObservationRangeBearing, now_s: f64) {
+        self.backlog.push_back((msg, now_s));
+        let max = self.settings.node.max_detection_backlog.max(1);
+        while self.backlog.len() > max {
+            let Some((old, _)) = self.backlog.pop_front() else {
+                break;
+            };
+            self.counters.detection_messages_received += 1;
+            self.drop_msg(
+                DropReason::DetectionOverload,
+                format!(
+                    "dropped the detections at {}: more than max_detection_backlog = {max} \
+                     messages waited while the filter was busy (the oldest go first)",
+                    fmt_stamp(convert::stamp_ns(&old.header.stamp))
+                ),
+            );
+        }
+        let waiting = self.backlog.len() as u64;
+        self.counters.backlog_high_water = self.counters.backlog_high_water.max(waiting);
+    }
+
+    /// Applies the oldest message of the backlog ([`Core::receive_detections`]) as
+    /// [`Core::on_detections`] does; `false` when none waits.
+    pub fn apply_backlogged(&mut self) -> bool {
+        let Some((msg, now_s)) = self.backlog.pop_front() else {
+            return false;
+        };
+        self.on_detections(&msg, now_s);
+        true
+    }
+
+    /// Detection messages in the backlog.
+    pub fn backlog(&self) -> usize {
+        self.backlog.len()
+    }
+
     /// One detections message, received at `now_s` (monotonic seconds).
     pub fn on_detections(&mut self, msg: &ObservationRangeBearing, now_s: f64) {
         if !self.admit(convert::stamp_ns(&msg.header.stamp), || {
@@ -585,6 +655,8 @@ impl Core {
         match self.queue.push_detections(converted.batch, now_s) {
             Ok(steps) => {
                 self.newest_detections_ns = self.newest_detections_ns.max(Some(stamp_ns));
+                let pending = self.queue.pending() as u64;
+                self.counters.pending_high_water = self.counters.pending_high_water.max(pending);
                 self.apply(steps)
             }
             Err(e) => self.queue_error(e),

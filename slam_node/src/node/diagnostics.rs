@@ -35,6 +35,10 @@ pub enum DropReason {
     DetectionStampBackwards,
     /// Detections: arrived more than `max_detection_latency_s` behind the odometry.
     DetectionTooOld,
+    /// Detections: more than `max_detection_backlog` messages waited while the filter was
+    /// busy with an update; the oldest were dropped (the overload rule of
+    /// [`super::core`]).
+    DetectionOverload,
     /// One detection: range or bearing (or pitch) is NaN or ∞.
     NonFiniteDetection,
     /// One detection: negative range.
@@ -53,7 +57,7 @@ pub enum DropReason {
 
 impl DropReason {
     /// Every reason, in a fixed order.
-    pub const ALL: [DropReason; 15] = [
+    pub const ALL: [DropReason; 16] = [
         DropReason::OdometryNonFinite,
         DropReason::OdometryUnexpectedFrame,
         DropReason::OdometryStampNotIncreasing,
@@ -62,6 +66,7 @@ impl DropReason {
         DropReason::BadSensorPose,
         DropReason::DetectionStampBackwards,
         DropReason::DetectionTooOld,
+        DropReason::DetectionOverload,
         DropReason::NonFiniteDetection,
         DropReason::NegativeRange,
         DropReason::BearingOutOfRange,
@@ -82,6 +87,7 @@ impl DropReason {
             DropReason::BadSensorPose => "bad_sensor_pose",
             DropReason::DetectionStampBackwards => "detection_stamp_backwards",
             DropReason::DetectionTooOld => "detection_too_old",
+            DropReason::DetectionOverload => "detection_overload",
             DropReason::NonFiniteDetection => "non_finite_detection",
             DropReason::NegativeRange => "negative_range",
             DropReason::BearingOutOfRange => "bearing_out_of_range",
@@ -148,6 +154,12 @@ pub struct Counters {
     pub transform_messages: u64,
     /// Filter resets because an input's stamp jumped back in time (`time_jump_reset_s`).
     pub time_jump_resets: u64,
+    /// The most detection messages that ever waited in the stamp-ordering buffer at once
+    /// (bounded by `max_pending_detections`).
+    pub pending_high_water: u64,
+    /// The most detection messages that ever waited at once while the filter was busy
+    /// (bounded by `max_detection_backlog`).
+    pub backlog_high_water: u64,
     /// Drops per reason (messages for whole-message reasons, detections otherwise).
     pub dropped: BTreeMap<DropReason, u64>,
 }

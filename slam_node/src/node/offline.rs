@@ -59,6 +59,25 @@ impl OfflineSlamNode {
         self.core.on_detections(msg, now_s);
     }
 
+    /// A detections message that arrived at `now_s` while the node was busy with an update:
+    /// it waits in the node's backlog until [`Self::apply_backlogged`], and beyond
+    /// `max_detection_backlog` waiting messages the oldest are dropped (the live node's
+    /// overload rule). [`Self::on_detections`] is a message that found the node idle.
+    pub fn receive_detections(&mut self, msg: ObservationRangeBearing, now_s: f64) {
+        self.core.receive_detections(msg, now_s);
+    }
+
+    /// The node is free again: applies the oldest backlogged message, as the live node
+    /// does after taking the odometry that arrived meanwhile; `false` when none waits.
+    pub fn apply_backlogged(&mut self) -> bool {
+        self.core.apply_backlogged()
+    }
+
+    /// Detection messages in the backlog.
+    pub fn backlog(&self) -> usize {
+        self.core.backlog()
+    }
+
     /// One `TFMessage` from `/tf_static` (`is_static`) or `/tf`.
     pub fn on_tf(&mut self, msg: &TFMessage, is_static: bool) {
         self.core.on_tf(msg, is_static);

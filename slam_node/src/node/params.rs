@@ -89,6 +89,10 @@ pub struct NodeParams {
     /// applied with motion compensation if it is at most this far (s, in stamps) behind the
     /// last odometry, dropped otherwise.
     pub max_detection_latency_s: f64,
+    /// At most this many detection messages wait while the filter is busy with an update
+    /// (received, not yet applied); beyond, the oldest are dropped as
+    /// `detection_overload`. Odometry never waits there: it is taken before each update.
+    pub max_detection_backlog: usize,
     /// Two inputs in a row (odometry, detections) stamped more than this (s) before the
     /// newest stamp the node has taken mean time went backwards (the data source
     /// restarted, a bag replays from its start): the filter starts over, as after
@@ -138,6 +142,7 @@ impl Default for NodeParams {
             max_pending_detections: 100,
             max_detection_wait_s: 1.0,
             max_detection_latency_s: 1.0,
+            max_detection_backlog: 100,
             time_jump_reset_s: 3.0,
             input_reliability: InputReliability::BestEffort,
             odom_qos_depth: 1000,
@@ -217,6 +222,7 @@ impl NodeParams {
                 1,
             ),
             ("max_pending_detections", self.max_pending_detections, 1),
+            ("max_detection_backlog", self.max_detection_backlog, 1),
             ("odom_qos_depth", self.odom_qos_depth, 1),
             ("detections_qos_depth", self.detections_qos_depth, 1),
         ] {

@@ -4,7 +4,7 @@
 use std::future::Future;
 use std::time::{Duration, Instant};
 
-use futures::StreamExt;
+use futures::{FutureExt, StreamExt};
 use ros2_client::{Context, NodeOptions};
 use serde::Serialize;
 use serde_yaml_ng::Value;
@@ -30,7 +30,7 @@ use super::params::runtime::RuntimeParams;
 use super::record::NodeRecorder;
 use super::services::{self, Services};
 use super::shell::{Outputs, Shell, Throttle};
-use super::{convert, params, topics};
+use super::{params, topics};
 use super::{SlamNodeError, SlamNodeOptions, SlamNodeSummary, SlamNodeTopics, SlamProgress};
 use params::SlamNodeSettings;
 
@@ -394,37 +394,22 @@ pub async fn run_slam_node(
         loop {
             tokio::select! {
                 _ = &mut shutdown => break,
-                Some(r) = odom_stream.next() => {
-                    if !shell.active {
-                        shell.core.counters.ignored_while_inactive += 1;
-                        continue;
-                    }
-                    match r {
-                        Ok((msg, _)) => {
-                            shell.rec(|t| &t.odom, &msg);
-                            if shell.core.pose_superseded_by(convert::stamp_ns(&msg.header.stamp)) {
-                                shell.publish_pose_now();
-                            }
-                            shell.core.on_odometry(&msg)
-                        }
-                        Err(e) => shell.core.on_undecodable(&topics.odom, format!("{e:?}")),
-                    }
-                    shell.after_input();
-                }
+                Some(r) = odom_stream.next() => shell.on_odometry_sample(r),
                 Some(r) = det_stream.next() => {
-                    if !shell.active {
-                        shell.core.counters.ignored_while_inactive += 1;
-                        continue;
+                    // Everything the reader holds joins the backlog, where the overload
+                    // rule (see `core`) bounds it with counted drops.
+                    shell.on_detections_sample(r);
+                    while let Some(Some(r)) = det_stream.next().now_or_never() {
+                        shell.on_detections_sample(r);
                     }
-                    let now = shell.now_s();
-                    match r {
-                        Ok((msg, _)) => {
-                            shell.rec(|t| &t.detections, &msg);
-                            shell.core.on_detections(&msg, now)
-                        }
-                        Err(e) => shell.core.on_undecodable(&topics.detections, format!("{e:?}")),
+                }
+                // One backlogged update per turn, so that services, ticks and odometry get
+                // theirs; all odometry that has arrived goes in first.
+                _ = std::future::ready(()), if shell.core.backlog() > 0 => {
+                    while let Some(Some(r)) = odom_stream.next().now_or_never() {
+                        shell.on_odometry_sample(r);
                     }
-                    shell.after_input();
+                    shell.apply_backlogged();
                 }
                 Some(r) = initialpose_stream.next() => {
                     if !shell.active {

@@ -3,14 +3,15 @@
 
 use std::time::{Duration, Instant};
 
-use ros2_client::Publisher;
+use ros2_client::{MessageInfo, Publisher, ReadResult};
 use tokio::sync::watch;
 
 use msgs::builtin_interfaces::Time;
 use msgs::diagnostic_msgs::DiagnosticArray;
 use msgs::ekf_slam_msgs::{Associations, SlamState, UpdateDetails};
 use msgs::geometry_msgs::PoseWithCovarianceStamped;
-use msgs::nav_msgs::Path;
+use msgs::mrpt_msgs::ObservationRangeBearing;
+use msgs::nav_msgs::{Odometry, Path};
 use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::MarkerArray;
 use ros2_client::dds::rustdds::DomainParticipant;
@@ -21,7 +22,7 @@ use super::core::Core;
 use super::diagnostics::status::{NodeState, StatusWindow};
 use super::diagnostics::{nis_test_line, Counters};
 use super::record::NodeRecorder;
-use super::{topics, SlamNodeTopics, SlamProgress};
+use super::{convert, topics, SlamNodeTopics, SlamProgress};
 
 pub(super) struct Outputs {
     pub(super) pose: Publisher<PoseWithCovarianceStamped>,
@@ -275,6 +276,7 @@ impl Shell<'_> {
             newest_detections_ns: c.newest_detections_ns,
             pending_detections: c.queue.pending(),
             max_pending_detections: c.settings.node.max_pending_detections,
+            max_detection_backlog: c.settings.node.max_detection_backlog,
             paused: c.paused,
             lifecycle: self.lifecycle,
             landmarks: c.filter.landmark_count(),
@@ -304,6 +306,60 @@ impl Shell<'_> {
                 ..self.base_progress.clone()
             };
             tx.send_replace(p);
+        }
+    }
+
+    /// One sample of the odometry subscription: applied at once (it is cheap).
+    pub(super) fn on_odometry_sample(&mut self, r: ReadResult<(Odometry, MessageInfo)>) {
+        if !self.active {
+            self.core.counters.ignored_while_inactive += 1;
+            return;
+        }
+        match r {
+            Ok((msg, _)) => {
+                self.rec(|t| &t.odom, &msg);
+                if self
+                    .core
+                    .pose_superseded_by(convert::stamp_ns(&msg.header.stamp))
+                {
+                    self.publish_pose_now();
+                }
+                self.core.on_odometry(&msg)
+            }
+            Err(e) => self
+                .core
+                .on_undecodable(&self.topics.odom, format!("{e:?}")),
+        }
+        self.after_input();
+    }
+
+    /// One sample of the detections subscription: it joins the backlog (the overload rule
+    /// of [`super::core`]), to be applied by [`Shell::apply_backlogged`].
+    pub(super) fn on_detections_sample(
+        &mut self,
+        r: ReadResult<(ObservationRangeBearing, MessageInfo)>,
+    ) {
+        if !self.active {
+            self.core.counters.ignored_while_inactive += 1;
+            return;
+        }
+        let now = self.now_s();
+        match r {
+            Ok((msg, _)) => {
+                self.rec(|t| &t.detections, &msg);
+                self.core.receive_detections(msg, now);
+            }
+            Err(e) => self
+                .core
+                .on_undecodable(&self.topics.detections, format!("{e:?}")),
+        }
+        self.flush_warnings();
+    }
+
+    /// Applies the oldest backlogged detections message, then publishes what is due.
+    pub(super) fn apply_backlogged(&mut self) {
+        if self.core.apply_backlogged() {
+            self.after_input();
         }
     }
 

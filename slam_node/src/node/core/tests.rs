@@ -524,3 +524,116 @@ fn one_stray_old_message_is_dropped_not_a_reset() {
     assert_eq!(c.counters.time_jump_resets, 0);
     assert_eq!(c.counters.detection_messages_applied, 2);
 }
+
+/// The detections of two landmarks at (5, 1) and (6, −1) from the robot at x = `t` (the
+/// odometry of [`odom`] at 1 m/s).
+fn scan_at(t: f64) -> ObservationRangeBearing {
+    let seen = [(5.0, 1.0, 1), (6.0, -1.0, 2)]
+        .map(|(x, y, id): (f64, f64, i32)| ((x - t).hypot(y), y.atan2(x - t), id));
+    dets(t, seen.to_vec())
+}
+
+/// The node is free for one update: it applies backlogged messages until one reaches the
+/// filter (a message dropped on the way costs no update); `false` when the backlog ran dry.
+fn free_for_one_update(c: &mut Core) -> bool {
+    let before = c.counters.detection_messages_applied;
+    while c.apply_backlogged() {
+        if c.counters.detection_messages_applied > before {
+            return true;
+        }
+    }
+    false
+}
+
+#[test]
+fn an_overloaded_node_drops_the_oldest_scans_counted_and_applies_all_odometry() {
+    // Odometry and scans at 100 Hz; each update takes three periods, so two of every three
+    // scans arrive while the node is busy.
+    let mut s = settings();
+    s.node.max_detection_backlog = 4;
+    let mut c = Core::new(s, None).unwrap();
+    let n = 300;
+    let mut most_waiting = 0;
+    for k in 0..n {
+        let t = k as f64 * 0.01;
+        c.on_odometry(&odom(t, 1.0));
+        c.receive_detections(scan_at(t), t);
+        most_waiting = most_waiting.max(c.backlog());
+        if k % 3 == 2 {
+            assert!(free_for_one_update(&mut c));
+        }
+    }
+    while free_for_one_update(&mut c) {}
+    let k = &c.counters;
+    assert_eq!(most_waiting, 4);
+    assert_eq!(k.backlog_high_water, 4);
+    // Every odometry message went in, none waited for the scans.
+    assert_eq!((k.odometry_received, k.odometry_accepted), (n, n));
+    assert_eq!(k.predictions, n - 1, "{}", k.summary_line());
+    // Every scan is either applied or dropped as overload: the oldest went.
+    let overload = k.dropped(DropReason::DetectionOverload);
+    assert_eq!(k.detection_messages_received, n);
+    assert_eq!(k.detection_messages_applied + overload, n, "{}", k.summary_line());
+    // A third applied as they came, and the three left waiting at the end.
+    assert_eq!(k.detection_messages_applied, n / 3 + 3);
+    assert_eq!(k.dropped_total(), overload);
+    // The odometry ran ahead of the waiting scans: they were applied late, motion
+    // compensated.
+    assert!(k.applied_late > 0, "{}", k.summary_line());
+    let warnings = c.take_warnings();
+    assert!(warnings.iter().any(|(key, m)| *key == "detection_overload"
+        && m.contains("max_detection_backlog = 4")));
+    assert_eq!(c.filter.landmark_count(), 2);
+}
+
+#[test]
+fn a_scan_older_than_the_latency_bound_leaves_the_backlog_without_an_update() {
+    // Each update takes 0.5 s of 10 Hz scans; max_detection_latency_s = 1 s.
+    let mut s = settings();
+    s.node.max_detection_latency_s = 1.0;
+    let mut c = Core::new(s, None).unwrap();
+    for k in 0..=40 {
+        let t = k as f64 * 0.1;
+        c.on_odometry(&odom(t, 1.0));
+        c.receive_detections(scan_at(t), t);
+        if k % 5 == 4 {
+            free_for_one_update(&mut c);
+        }
+    }
+    let k = &c.counters;
+    assert!(k.dropped(DropReason::DetectionTooOld) > 0, "{}", k.summary_line());
+    assert_eq!(k.dropped(DropReason::DetectionOverload), 0);
+    assert_eq!(k.odometry_accepted, 41);
+    assert_eq!(
+        k.detection_messages_applied + k.dropped(DropReason::DetectionTooOld) + c.backlog() as u64,
+        41
+    );
+}
+
+#[test]
+fn a_node_that_keeps_up_applies_through_the_backlog_what_it_applied_directly() {
+    let run = |backlog: bool| {
+        let mut c = Core::new(settings(), None).unwrap();
+        for k in 0..100 {
+            let t = k as f64 * 0.05;
+            c.on_odometry(&odom(t, 1.0));
+            if backlog {
+                c.receive_detections(scan_at(t), t);
+                assert!(c.apply_backlogged());
+                assert!(!c.apply_backlogged());
+            } else {
+                c.on_detections(&scan_at(t), t);
+            }
+        }
+        c
+    };
+    let (direct, through) = (run(false), run(true));
+    assert_eq!(direct.filter.mean(), through.filter.mean());
+    // One message at a time waited: the one being applied.
+    assert_eq!(through.counters.backlog_high_water, 1);
+    let through_counters = Counters {
+        backlog_high_water: 0,
+        ..through.counters.clone()
+    };
+    assert_eq!(direct.counters, through_counters);
+}

@@ -13,7 +13,9 @@
 //!
 //! Keys: `inputs` has the odometry and detections rates over the window (Hz), the stamp lag
 //! of the newest accepted odometry and detections behind the node's clock (s), the pending
-//! detections and `max_pending_detections`, and the messages received; `drops` has every
+//! detections and `max_pending_detections`, the most there ever were, the most detection
+//! messages that waited for an update at once and `max_detection_backlog` (the overload
+//! rule), and the messages received; `drops` has every
 //! [`DropReason`] with its count since start, `total` and `in window`; `filter` has the
 //! landmarks, the update calls in the window and their mean and max wall time (ms), the
 //! filter errors (since start and in the window), the NIS test's verdict, sum, bounds, dof
@@ -69,6 +71,8 @@ pub struct NodeState<'a> {
     pub pending_detections: usize,
     /// The `max_pending_detections` parameter.
     pub max_pending_detections: usize,
+    /// The `max_detection_backlog` parameter.
+    pub max_detection_backlog: usize,
     /// Mapping is paused (`~/pause`): detections are ignored.
     pub paused: bool,
     /// The lifecycle state's label of a managed node (`managed: true`), `None` otherwise.
@@ -175,6 +179,15 @@ impl StatusWindow {
                 "max_pending_detections",
                 s.max_pending_detections.to_string(),
             ),
+            KeyValue::new(
+                "most pending detections",
+                c.pending_high_water.to_string(),
+            ),
+            KeyValue::new(
+                "most detection messages waiting for an update",
+                c.backlog_high_water.to_string(),
+            ),
+            KeyValue::new("max_detection_backlog", s.max_detection_backlog.to_string()),
             KeyValue::new("odometry received", c.odometry_received.to_string()),
             KeyValue::new(
                 "detection messages received",

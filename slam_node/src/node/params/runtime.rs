@@ -73,6 +73,7 @@ const FIXED_RANGES: &[(&str, Range)] = &[
     ("ellipse_segments", Range::Int(8, i64::MAX)),
     ("max_detections_per_message", Range::Int(1, i64::MAX)),
     ("max_pending_detections", Range::Int(1, i64::MAX)),
+    ("max_detection_backlog", Range::Int(1, i64::MAX)),
     ("odom_qos_depth", Range::Int(1, i64::MAX)),
     ("detections_qos_depth", Range::Int(1, i64::MAX)),
     ("max_detection_wait_s", Range::Float(0.0, f64::MAX)),

@@ -8,6 +8,7 @@ fn state<'a>(counters: &'a Counters, rejected: &'a BTreeMap<&'static str, u64>) 
         newest_detections_ns: None,
         pending_detections: 0,
         max_pending_detections: 100,
+        max_detection_backlog: 100,
         paused: false,
         lifecycle: None,
         landmarks: 0,
