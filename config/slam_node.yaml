@@ -49,7 +49,7 @@ slam_node:
                                         # best-effort and reliable publishers; reliable
                                         # matches reliable ones only, and loses nothing
     odom_qos_depth: 1000
-    detections_qos_depth: 100
+    detections_qos_depth: 1000
     diagnostics_period_s: 10.0          # info line with the input counters; 0 = never
     diagnostics_rate_hz: 1.0            # /diagnostics (inputs, drops, filter); 0 = off
     record_bag: ""                     # a directory: record inputs and outputs (rosbag2, MCAP)

@@ -11,8 +11,8 @@
 //! * every detections message the subscription has received joins a **backlog** at once
 //!   ([`Core::receive_detections`]), so that none is left in the DDS reader, whose history
 //!   would overwrite the oldest without a trace;
-//! * the backlog holds at most `max_detection_backlog` messages (default 100, the
-//!   reader's default history depth): beyond, the **oldest are dropped** and counted as
+//! * the backlog holds at most `max_detection_backlog` messages (default 100): beyond,
+//!   the **oldest are dropped** and counted as
 //!   [`DropReason::DetectionOverload`] (a rate-limited warning, the `/diagnostics` drops);
 //! * before each update the node takes **all odometry** that has arrived
 //!   ([`Core::apply_backlogged`] is called after it), so the prediction and the published
@@ -24,8 +24,9 @@
 //!
 //! What this does not do: an update, once started, runs to its end on the node's loop, so
 //! odometry that arrives during it waits in the reader (`odom_qos_depth`, 1000 messages)
-//! for as long as that one update takes. Nothing is lost while one update lasts less than
-//! `odom_qos_depth` odometry periods. A node that keeps up never has more than the message
+//! for as long as that one update takes, and so do detections (`detections_qos_depth`,
+//! 1000). A message is lost without a count only when more than that depth arrives during
+//! a single update (at 1 kHz, an update of over a second). A node that keeps up never has more than the message
 //! being applied in the backlog, and applies exactly what it did without the rule.
 
 use std::collections::{BTreeMap, VecDeque};

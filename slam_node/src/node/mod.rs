@@ -21,7 +21,7 @@
 //! | topic | type | direction | QoS |
 //! |---|---|---|---|
 //! | `odom` | `nav_msgs/msg/Odometry` | in | `input_reliability` (best effort by default: matches best-effort and reliable publishers), volatile, keep last `odom_qos_depth` (1000) |
-//! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | `input_reliability`, volatile, keep last `detections_qos_depth` (100) |
+//! | `landmark_detections` | `mrpt_msgs/msg/ObservationRangeBearing` | in | `input_reliability`, volatile, keep last `detections_qos_depth` (1000) |
 //! | `/clock` | `rosgraph_msgs/msg/Clock` | in, only with `use_sim_time` | best effort, keep last 1 |
 //! | `initialpose` | `geometry_msgs/msg/PoseWithCovarianceStamped` | in: put the robot at this pose, keeping the map (as `~/set_pose`) | reliable, volatile, keep last 10 |
 //! | `/tf_static` | `tf2_msgs/msg/TFMessage` | in, with `use_tf_for_detections` (default): the pose of a detection's frame in `base_frame` ([`tf_buffer`]) | reliable, transient local, keep last 100 (as tf2_ros) |

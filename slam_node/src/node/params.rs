@@ -104,7 +104,9 @@ pub struct NodeParams {
     pub input_reliability: InputReliability,
     /// History depth of the `odom` subscription (volatile).
     pub odom_qos_depth: usize,
-    /// History depth of the `landmark_detections` subscription (volatile).
+    /// History depth of the `landmark_detections` subscription (volatile): it must hold
+    /// what arrives while one update runs (the node takes everything out of the reader
+    /// between updates; `max_detection_backlog` bounds the messages waiting).
     pub detections_qos_depth: usize,
     /// Period (s) of the `info` line with the input counters (only when they changed);
     /// 0 = never.
@@ -146,7 +148,7 @@ impl Default for NodeParams {
             time_jump_reset_s: 3.0,
             input_reliability: InputReliability::BestEffort,
             odom_qos_depth: 1000,
-            detections_qos_depth: 100,
+            detections_qos_depth: 1000,
             diagnostics_period_s: 10.0,
             diagnostics_rate_hz: 1.0,
             record_bag: String::new(),

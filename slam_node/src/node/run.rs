@@ -406,6 +406,12 @@ pub async fn run_slam_node(
                 // One backlogged update per turn, so that services, ticks and odometry get
                 // theirs; all odometry that has arrived goes in first.
                 _ = std::future::ready(()), if shell.core.backlog() > 0 => {
+                    // The detections stream is polled here as well: while this branch is
+                    // ready, the select above may not get to it for many turns, and what
+                    // the reader holds beyond its history depth would be overwritten.
+                    while let Some(Some(r)) = det_stream.next().now_or_never() {
+                        shell.on_detections_sample(r);
+                    }
                     while let Some(Some(r)) = odom_stream.next().now_or_never() {
                         shell.on_odometry_sample(r);
                     }
