@@ -8,6 +8,7 @@
 //!
 //! Each test uses its own DDS domain and loopback-only participants.
 
+use futures::StreamExt;
 use msgs::builtin_interfaces::Time;
 use msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
 use msgs::ekf_slam_msgs::{Associations, SlamState};
@@ -17,7 +18,6 @@ use msgs::nav_msgs::Odometry;
 use msgs::std_msgs::Header;
 use msgs::tf2_msgs::TFMessage;
 use msgs::visualization_msgs::{Marker, MarkerArray};
-use futures::StreamExt;
 use ros2_client::{Publisher, Subscription};
 use ros_runtime::dds_test_support::{
     localhost_context, next_message, read_until, require_private_netns, wait_progress,
@@ -914,7 +914,12 @@ async fn scans_faster_than_updates_drop_the_oldest_and_odometry_goes_on() {
     let overload = c.dropped(DropReason::DetectionOverload);
     let too_old = c.dropped(DropReason::DetectionTooOld);
     assert!(overload > 0, "{}", c.summary_line());
-    assert_eq!(c.dropped_total(), overload + too_old, "{}", c.summary_line());
+    assert_eq!(
+        c.dropped_total(),
+        overload + too_old,
+        "{}",
+        c.summary_line()
+    );
     assert_eq!(c.detection_messages_applied + overload + too_old, scans);
     assert_eq!(
         c.backlog_high_water,

@@ -573,7 +573,12 @@ fn an_overloaded_node_drops_the_oldest_scans_counted_and_applies_all_odometry() 
     // Every scan is either applied or dropped as overload: the oldest went.
     let overload = k.dropped(DropReason::DetectionOverload);
     assert_eq!(k.detection_messages_received, n);
-    assert_eq!(k.detection_messages_applied + overload, n, "{}", k.summary_line());
+    assert_eq!(
+        k.detection_messages_applied + overload,
+        n,
+        "{}",
+        k.summary_line()
+    );
     // A third applied as they came, and the three left waiting at the end.
     assert_eq!(k.detection_messages_applied, n / 3 + 3);
     assert_eq!(k.dropped_total(), overload);
@@ -581,8 +586,9 @@ fn an_overloaded_node_drops_the_oldest_scans_counted_and_applies_all_odometry() 
     // compensated.
     assert!(k.applied_late > 0, "{}", k.summary_line());
     let warnings = c.take_warnings();
-    assert!(warnings.iter().any(|(key, m)| *key == "detection_overload"
-        && m.contains("max_detection_backlog = 4")));
+    assert!(warnings
+        .iter()
+        .any(|(key, m)| *key == "detection_overload" && m.contains("max_detection_backlog = 4")));
     assert_eq!(c.filter.landmark_count(), 2);
 }
 
@@ -601,7 +607,11 @@ fn a_scan_older_than_the_latency_bound_leaves_the_backlog_without_an_update() {
         }
     }
     let k = &c.counters;
-    assert!(k.dropped(DropReason::DetectionTooOld) > 0, "{}", k.summary_line());
+    assert!(
+        k.dropped(DropReason::DetectionTooOld) > 0,
+        "{}",
+        k.summary_line()
+    );
     assert_eq!(k.dropped(DropReason::DetectionOverload), 0);
     assert_eq!(k.odometry_accepted, 41);
     assert_eq!(

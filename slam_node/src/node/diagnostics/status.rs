@@ -179,10 +179,7 @@ impl StatusWindow {
                 "max_pending_detections",
                 s.max_pending_detections.to_string(),
             ),
-            KeyValue::new(
-                "most pending detections",
-                c.pending_high_water.to_string(),
-            ),
+            KeyValue::new("most pending detections", c.pending_high_water.to_string()),
             KeyValue::new(
                 "most detection messages waiting for an update",
                 c.backlog_high_water.to_string(),
