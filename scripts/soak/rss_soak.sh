@@ -6,7 +6,9 @@
 # then plotted (scripts/soak/plot_rss.py, plain SVG) with its start, end, peak and slope.
 #
 #   scripts/soak/rss_soak.sh [BIN_DIR] [DURATION_S] [OUT_PREFIX]
-#   defaults: target/release, 3600, docs/figures/soak_rss   (INTERVAL_S=2 in the env)
+#   defaults: target/release, 3600, docs/figures/soak_rss
+#   env: INTERVAL_S=2; SLAM_PARAMS, SIM_PARAMS = the params files (config/slam_node.yaml,
+#   config/sim_node.yaml; give the ones of the binaries' checkout if they are older)
 #
 # The DDS traffic stays inside a private network namespace made here (loopback only).
 set -euo pipefail
@@ -15,6 +17,8 @@ bin=$(realpath "${1:-target/release}")
 duration=${2:-3600}
 out=${3:-docs/figures/soak_rss}
 interval=${INTERVAL_S:-2}
+slam_params=$(realpath "${SLAM_PARAMS:-config/slam_node.yaml}")
+sim_params=$(realpath "${SIM_PARAMS:-config/sim_node.yaml}")
 work=$(mktemp -d /tmp/rss_soak.XXXXXX)
 # The lab yard, unchanged but for its length: one loop every 32 s, a scan a second.
 sed -e "s/^name: lab_yard/name: lab_yard_soak/" \
@@ -23,23 +27,25 @@ sed -e "s/^name: lab_yard/name: lab_yard_soak/" \
 grep -q "duration_s: ${duration}.0" "$work/scenario.yaml"
 
 if [ "$(id -u)" = 0 ]; then ns=(unshare --net); else ns=(unshare --net --map-root-user); fi
-"${ns[@]}" bash -s "$bin" "$work" "$interval" <<'INNER'
+"${ns[@]}" bash -s "$bin" "$work" "$interval" "$slam_params" "$sim_params" <<'INNER'
 set -euo pipefail
-bin=$1 work=$2 interval=$3
+bin=$1 work=$2 interval=$3 slam_params=$4 sim_params=$5
 ip link set lo up
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-"$bin/slam_node" --ros-args --params-file config/slam_node.yaml \
+"$bin/slam_node" --ros-args --params-file "$slam_params" \
   -p use_sim_time:=true -p input_reliability:=reliable -p map_publish_rate_hz:=0.0 \
   -p "initial_pose:=[4.0, 0.0, 1.5707963267948966]" > "$work/slam.log" 2>&1 &
 slam=$!
-"$bin/sim_node" --ros-args --params-file config/sim_node.yaml \
+"$bin/sim_node" --ros-args --params-file "$sim_params" \
   -p "scenario:=$work/scenario.yaml" -p speed:=0.0 -p exit_when_done:=true \
   -p evaluate:=false > "$work/sim.log" 2>&1 &
 sim=$!
 start=$(date +%s.%N)
 echo "wall_s,rss_kib,cpu_s" > "$work/rss.csv"
 tick=$(getconf CLK_TCK)
-while kill -0 "$sim" 2>/dev/null; do
+sleep 1
+kill -0 "$slam" || { cat "$work/slam.log"; kill "$sim"; exit 1; }
+while kill -0 "$sim" 2>/dev/null && kill -0 "$slam" 2>/dev/null; do
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$slam/status")
   cpu=$(awk -v t="$tick" '{printf "%.2f", ($14 + $15) / t}' "/proc/$slam/stat")
   now=$(date +%s.%N)

@@ -36,8 +36,8 @@ pub enum DropReason {
     /// Detections: arrived more than `max_detection_latency_s` behind the odometry.
     DetectionTooOld,
     /// Detections: more than `max_detection_backlog` messages waited while the filter was
-    /// busy with an update; the oldest were dropped (the overload rule of
-    /// [`super::core`]).
+    /// busy with an update; the oldest were dropped (the node's overload rule, documented
+    /// in its `core` module and the README's `max_detection_backlog`).
     DetectionOverload,
     /// One detection: range or bearing (or pitch) is NaN or ∞.
     NonFiniteDetection,
