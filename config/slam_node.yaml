@@ -40,6 +40,8 @@ slam_node:
     max_detection_wait_s: 1.0           # 0 = wait for odometry indefinitely
     max_detection_latency_s: 1.0        # late detections up to this far behind odometry are
                                         # motion-compensated, older ones dropped
+    max_detection_backlog: 100          # detection messages waiting while an update runs;
+                                        # beyond, the oldest are dropped (detection_overload)
     time_jump_reset_s: 3.0              # two inputs in a row stamped this far before the
                                         # newest one: time went back (source restarted, bag
                                         # replayed), reset the filter; 0 = never (drop them)
@@ -47,7 +49,7 @@ slam_node:
                                         # best-effort and reliable publishers; reliable
                                         # matches reliable ones only, and loses nothing
     odom_qos_depth: 1000
-    detections_qos_depth: 100
+    detections_qos_depth: 1000
     diagnostics_period_s: 10.0          # info line with the input counters; 0 = never
     diagnostics_rate_hz: 1.0            # /diagnostics (inputs, drops, filter); 0 = off
     record_bag: ""                     # a directory: record inputs and outputs (rosbag2, MCAP)
