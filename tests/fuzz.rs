@@ -1,6 +1,6 @@
 //! `ekf-slam fuzz` at a short length: hostile and mutated inputs of every type slam_node
-//! takes cause no panic, no NaN or ∞ in the state, no asymmetric `P` and no unbounded
-//! queue, and every hostile class is actually rejected by the node's own rules (so each
+//! takes cause no panic, no NaN or ∞ in the state, no asymmetric `P`, no negative variance
+//! and no unbounded queue, and every hostile class is actually rejected by the node's own rules (so each
 //! check has inputs that could fail it). The full run is in docs/reliability.md.
 
 use ekf_slam::fuzz::{self, inputs::Kind, Mode};
@@ -14,6 +14,7 @@ fn twenty_thousand_hostile_inputs_cause_no_panic_and_no_nan() {
     assert_eq!(t.panics, 0, "{failures}");
     assert_eq!(t.nan, 0, "{failures}");
     assert_eq!(t.asymmetric, 0, "{failures}");
+    assert_eq!(t.negative_variance, 0, "{failures}");
     assert_eq!(t.unbounded, 0, "{failures}");
     // Every drop reason of the node, the undecodable bytes among them; overload needs a
     // node busier than its input, which slam_node's own tests of the rule make.
