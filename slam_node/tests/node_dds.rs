@@ -28,6 +28,11 @@ use slam_math::angle::wrap_angle;
 use slam_node::node::diagnostics::DropReason;
 use slam_node::node::{spawn_slam_node, SlamNodeOptions, SpawnedSlamNode};
 
+/// The two load tests below keep both cores busy for up to a minute, and the other tests'
+/// discovery and deadlines are not made for that: a load test runs alone (`write`), the
+/// others share the machine with each other (`read`).
+static CORES: tokio::sync::RwLock<()> = tokio::sync::RwLock::const_new(());
+
 const DT_NS: i64 = 100_000_000;
 const V: f64 = 1.0;
 const W: f64 = 0.2;
@@ -156,6 +161,7 @@ impl Feeder {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
 async fn test_publisher_feeds_the_node_and_gets_the_map() {
+    let _cores = CORES.read().await;
     require_private_netns();
     let domain = 151;
     let mut running = start_node(
@@ -380,6 +386,7 @@ async fn test_publisher_feeds_the_node_and_gets_the_map() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
 async fn remapped_and_namespaced_node_drops_bad_input() {
+    let _cores = CORES.read().await;
     require_private_netns();
     let domain = 152;
     let mut running = start_node(
@@ -652,6 +659,7 @@ async fn feed_camera(
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
 async fn detections_in_a_camera_frame_use_the_mount_from_tf_static() {
+    let _cores = CORES.read().await;
     require_private_netns();
     let camera = feed_camera(161, true, true).await;
     let base = feed_camera(162, false, false).await;
@@ -679,6 +687,7 @@ async fn detections_in_a_camera_frame_use_the_mount_from_tf_static() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
 async fn detections_in_a_frame_without_a_transform_are_dropped() {
+    let _cores = CORES.read().await;
     require_private_netns();
     let s = feed_camera(163, true, false).await;
     assert_eq!(s.counters.dropped(DropReason::DetectionUnexpectedFrame), 4);
@@ -782,6 +791,7 @@ async fn feed_at_rate(
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
 async fn a_thousand_scans_a_second_for_a_minute_lose_nothing() {
+    let _cores = CORES.write().await;
     require_private_netns();
     let (summary, steps, _) = feed_at_rate(154, 1000, 60).await;
     let c = &summary.counters;
@@ -817,6 +827,7 @@ async fn a_thousand_scans_a_second_for_a_minute_lose_nothing() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs a private network namespace: run scripts/test.sh"]
 async fn scans_faster_than_updates_drop_the_oldest_and_odometry_goes_on() {
+    let _cores = CORES.write().await;
     require_private_netns();
     let domain = 155;
     let mut running = start_node(
