@@ -712,6 +712,18 @@ async fn publish_waiting<M: serde::Serialize>(p: &Publisher<M>, mut msg: M) -> u
     }
 }
 
+/// The slam node of the two load tests: twist odometry and the velocity model, so the
+/// noise-free feed below is applied exactly.
+const LOAD_TEST_NODE_ARGS: [&str; 7] = [
+    "--ros-args",
+    "-p",
+    "odometry_source:=twist",
+    "-p",
+    "motion_model:=velocity",
+    "-p",
+    "observation_noise_std.bearing_rad:=0.01",
+];
+
 /// Odometry and a three-landmark scan at every stamp, `rate_hz` for `seconds` on the
 /// publisher's wall clock (behind schedule it publishes back to back until it caught up),
 /// into a node with reliable inputs at its default depths, ordering buffer and backlog.
@@ -721,18 +733,7 @@ async fn feed_at_rate(
     rate_hz: u32,
     seconds: u32,
 ) -> (slam_node::node::SlamNodeSummary, usize, f64) {
-    let mut running = start_node(
-        domain,
-        &[
-            "--ros-args",
-            "-p",
-            "odometry_source:=twist",
-            "-p",
-            "motion_model:=velocity",
-            "-p",
-            "observation_noise_std.bearing_rad:=0.01",
-        ],
-    );
+    let mut running = start_node(domain, &LOAD_TEST_NODE_ARGS);
     wait_progress(&mut running.progress, |p| p.ready).await;
     let ctx = localhost_context(domain);
     let mut node = TestNode::new(&ctx, "feeder");
@@ -830,18 +831,7 @@ async fn scans_faster_than_updates_drop_the_oldest_and_odometry_goes_on() {
     let _cores = CORES.write().await;
     require_private_netns();
     let domain = 155;
-    let mut running = start_node(
-        domain,
-        &[
-            "--ros-args",
-            "-p",
-            "odometry_source:=twist",
-            "-p",
-            "motion_model:=velocity",
-            "-p",
-            "observation_noise_std.bearing_rad:=0.01",
-        ],
-    );
+    let mut running = start_node(domain, &LOAD_TEST_NODE_ARGS);
     wait_progress(&mut running.progress, |p| p.ready).await;
     let ctx = localhost_context(domain);
     let mut node = TestNode::new(&ctx, "feeder");
